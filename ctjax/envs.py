@@ -1,0 +1,116 @@
+"""Brax MJX locomotion tasks as pure ``reset``/``step`` functions with a time limit.
+
+What the wrapper adds to Brax's environments (DESIGN §1, §3):
+- termination (the body fell) and truncation (the time limit ran out) are kept apart;
+- the true last observation of an episode is returned as ``next_obs``; the reset observation
+  that follows it is nobody's successor;
+- every episode end is followed by a fresh reset drawn with the key passed to ``step``;
+- a non-finite physics state ends the episode, is counted, and is flagged ``finite=False`` so
+  that the caller keeps it out of the replay buffer;
+- the MJX solver's ``iterations`` and ``ls_iterations`` are set per env.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, NamedTuple
+
+import chex
+import jax
+import jax.numpy as jnp
+from flax import struct
+
+from ctjax.solver import SOLVER_DEFAULTS
+
+BRAX_NAMES = {"hopper": "hopper", "walker": "walker2d", "ant": "ant", "cheetah": "halfcheetah"}
+
+
+@struct.dataclass
+class EnvState:
+    physics: Any  # brax.envs.base.State
+    obs: jax.Array  # [obs_size] float32
+    t: jax.Array  # int32 steps taken in this episode
+    episode_return: jax.Array  # float32 return so far in this episode
+    nonfinite: jax.Array  # int32 episodes ended by a non-finite physics state, ever
+
+
+@struct.dataclass
+class StepOutput:
+    next_obs: jax.Array  # [obs_size] the true s_{t+1}, also at an episode's last step
+    reward: jax.Array  # float32
+    terminated: jax.Array  # bool: the body fell (bootstrap mask)
+    truncated: jax.Array  # bool: the time limit ran out (or the physics went non-finite)
+    finite: jax.Array  # bool: False drops this transition from the buffer
+    episode_return: jax.Array  # float32 return of the episode that ended here, else 0
+
+    @property
+    def ended(self) -> jax.Array:
+        return self.terminated | self.truncated
+
+
+class Env(NamedTuple):
+    name: str
+    obs_size: int
+    action_size: int
+    episode_length: int
+    reset: Callable[[jax.Array], EnvState]
+    step: Callable[[EnvState, jax.Array, jax.Array], tuple[EnvState, StepOutput]]
+
+
+def _all_finite(*trees) -> jax.Array:
+    leaves = jax.tree.leaves(trees)
+    return jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in leaves]))
+
+
+def make_env(name: str, iterations: int | None = None, ls_iterations: int | None = None,
+             episode_length: int = 1000) -> Env:
+    """Builds the task ``name`` (hopper, walker, ant, cheetah) on the MJX backend."""
+    from brax import envs as brax_envs
+
+    default_iterations, default_ls = SOLVER_DEFAULTS[name]
+    brax_env = brax_envs.get_environment(BRAX_NAMES[name], backend="mjx")
+    brax_env.sys = brax_env.sys.tree_replace({
+        "opt.iterations": iterations or default_iterations,
+        "opt.ls_iterations": ls_iterations or default_ls,
+    })
+
+    def reset(key: jax.Array) -> EnvState:
+        physics = brax_env.reset(key)
+        zero = jnp.zeros((), jnp.int32)
+        return EnvState(physics=physics, obs=physics.obs, t=zero,
+                        episode_return=jnp.zeros(()), nonfinite=zero)
+
+    def step(state: EnvState, action: jax.Array, key: jax.Array) -> tuple[EnvState, StepOutput]:
+        """One env step; ``key`` seeds the reset that follows an episode end. action: [A]."""
+        chex.assert_shape(action, (brax_env.action_size,))
+        stepped = brax_env.step(state.physics, action)
+        pipeline = stepped.pipeline_state
+        finite = _all_finite(stepped.obs, stepped.reward, pipeline.q, pipeline.qd)
+        reward = jnp.where(finite, stepped.reward, 0.0)
+        next_obs = jnp.where(finite, stepped.obs, 0.0)
+        terminated = finite & (stepped.done > 0.5)
+        out_of_time = state.t + 1 >= episode_length
+        truncated = ~terminated & (out_of_time | ~finite)
+        ended = terminated | truncated
+        episode_return = state.episode_return + reward
+
+        fresh = reset(key)
+        physics = jax.tree.map(lambda new, old: jnp.where(ended, new, old),
+                               fresh.physics, stepped)
+        next_state = EnvState(
+            physics=physics,
+            obs=jnp.where(ended, fresh.obs, next_obs),
+            t=jnp.where(ended, 0, state.t + 1),
+            episode_return=jnp.where(ended, 0.0, episode_return),
+            nonfinite=state.nonfinite + (~finite).astype(jnp.int32),
+        )
+        output = StepOutput(next_obs=next_obs, reward=reward, terminated=terminated,
+                            truncated=truncated, finite=finite,
+                            episode_return=jnp.where(ended, episode_return, 0.0))
+        return next_state, output
+
+    # Brax's observation_size runs reset eagerly, op by op (half a minute on CPU); a shape
+    # trace gives the same number for free.
+    obs_size = jax.eval_shape(brax_env.reset, jax.random.PRNGKey(0)).obs.shape[-1]
+    return Env(name=name, obs_size=obs_size,
+               action_size=brax_env.action_size, episode_length=episode_length,
+               reset=reset, step=step)

@@ -1,0 +1,61 @@
+"""Shared fixtures: a persistent compilation cache and a tiny pure-JAX env for loop tests."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+import jax
+import jax.numpy as jnp
+import pytest
+
+from ctjax.envs import Env, EnvState, StepOutput
+
+# Tests that build the same program (same env, shapes and settings; seeds are data) share its
+# compiled form across tests and xdist workers instead of compiling MJX again.
+CACHE = os.path.join(tempfile.gettempdir(), "ctjax-test-compilation-cache")
+jax.config.update("jax_compilation_cache_dir", CACHE)
+jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
+jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+
+# The settings of every tiny end-to-end run: small networks, a short warm-up and two chunks.
+TINY = ["steps=120", "train.warmup=40", "eval.every=40", "train.batch_size=16",
+        "train.hidden_size=16", "eval.episodes=2"]
+
+
+def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7) -> Env:
+    """A point that the action pushes; it 'falls' (terminates) when it leaves the unit box."""
+    def reset(key):
+        obs = jax.random.uniform(key, (obs_size,), minval=-0.1, maxval=0.1)
+        zero = jnp.zeros((), jnp.int32)
+        return EnvState(physics=obs, obs=obs, t=zero, episode_return=jnp.zeros(()),
+                        nonfinite=zero)
+
+    def step(state, action, key):
+        push = jnp.zeros(obs_size).at[:action_size].set(action)
+        next_obs = state.obs + 0.3 * push
+        reward = -jnp.sum(jnp.square(next_obs))
+        terminated = jnp.any(jnp.abs(next_obs) > 1.0)
+        truncated = ~terminated & (state.t + 1 >= episode_length)
+        ended = terminated | truncated
+        fresh = reset(key)
+        returned = state.episode_return + reward
+        new = EnvState(physics=jnp.where(ended, fresh.obs, next_obs),
+                       obs=jnp.where(ended, fresh.obs, next_obs),
+                       t=jnp.where(ended, 0, state.t + 1),
+                       episode_return=jnp.where(ended, 0.0, returned), nonfinite=state.nonfinite)
+        out = StepOutput(next_obs=next_obs, reward=reward, terminated=terminated,
+                         truncated=truncated, finite=jnp.array(True),
+                         episode_return=jnp.where(ended, returned, 0.0))
+        return new, out
+
+    return Env(name="toy", obs_size=obs_size, action_size=action_size,
+               episode_length=episode_length, reset=reset, step=step)
+
+
+@pytest.fixture
+def tiny_args(tmp_path):
+    """Returns ``f(*overrides) -> argv`` for a tiny run writing under a fresh directory."""
+    def make(*overrides, out="run"):
+        return [*TINY, f"out={tmp_path / out}", *overrides]
+    return make
