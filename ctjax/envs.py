@@ -52,8 +52,9 @@ class Env(NamedTuple):
     obs_size: int
     action_size: int
     episode_length: int
-    reset: Callable[[jax.Array], EnvState]
-    step: Callable[[EnvState, jax.Array, jax.Array], tuple[EnvState, StepOutput]]
+    reset: Callable[[jax.Array], EnvState]  # key -> state
+    advance: Callable[[EnvState, jax.Array], tuple[EnvState, StepOutput]]  # no reset
+    step: Callable[[EnvState, jax.Array, jax.Array], tuple[EnvState, StepOutput]]  # resets
 
 
 def _all_finite(*trees) -> jax.Array:
@@ -79,8 +80,8 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
         return EnvState(physics=physics, obs=physics.obs, t=zero,
                         episode_return=jnp.zeros(()), nonfinite=zero)
 
-    def step(state: EnvState, action: jax.Array, key: jax.Array) -> tuple[EnvState, StepOutput]:
-        """One env step; ``key`` seeds the reset that follows an episode end. action: [A]."""
+    def advance(state: EnvState, action: jax.Array) -> tuple[EnvState, StepOutput]:
+        """One env step with no reset: an ended episode's state is left where it ended."""
         chex.assert_shape(action, (brax_env.action_size,))
         stepped = brax_env.step(state.physics, action)
         pipeline = stepped.pipeline_state
@@ -88,24 +89,27 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
         reward = jnp.where(finite, stepped.reward, 0.0)
         next_obs = jnp.where(finite, stepped.obs, 0.0)
         terminated = finite & (stepped.done > 0.5)
-        out_of_time = state.t + 1 >= episode_length
-        truncated = ~terminated & (out_of_time | ~finite)
-        ended = terminated | truncated
+        truncated = ~terminated & ((state.t + 1 >= episode_length) | ~finite)
         episode_return = state.episode_return + reward
-
-        fresh = reset(key)
-        physics = jax.tree.map(lambda new, old: jnp.where(ended, new, old),
-                               fresh.physics, stepped)
-        next_state = EnvState(
-            physics=physics,
-            obs=jnp.where(ended, fresh.obs, next_obs),
-            t=jnp.where(ended, 0, state.t + 1),
-            episode_return=jnp.where(ended, 0.0, episode_return),
-            nonfinite=state.nonfinite + (~finite).astype(jnp.int32),
-        )
+        ended = terminated | truncated
+        next_state = EnvState(physics=stepped, obs=next_obs, t=state.t + 1,
+                              episode_return=episode_return,
+                              nonfinite=state.nonfinite + (~finite).astype(jnp.int32))
         output = StepOutput(next_obs=next_obs, reward=reward, terminated=terminated,
                             truncated=truncated, finite=finite,
                             episode_return=jnp.where(ended, episode_return, 0.0))
+        return next_state, output
+
+    def step(state: EnvState, action: jax.Array, key: jax.Array) -> tuple[EnvState, StepOutput]:
+        """One env step; an episode end is followed by a fresh reset seeded by ``key``."""
+        stepped, output = advance(state, action)
+        fresh = reset(key)
+        ended = output.ended
+        choose = lambda new, old: jnp.where(ended, new, old)
+        next_state = EnvState(physics=jax.tree.map(choose, fresh.physics, stepped.physics),
+                              obs=choose(fresh.obs, stepped.obs), t=choose(0, stepped.t),
+                              episode_return=choose(0.0, stepped.episode_return),
+                              nonfinite=stepped.nonfinite)
         return next_state, output
 
     # Brax's observation_size runs reset eagerly, op by op (half a minute on CPU); a shape
@@ -113,4 +117,4 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
     obs_size = jax.eval_shape(brax_env.reset, jax.random.PRNGKey(0)).obs.shape[-1]
     return Env(name=name, obs_size=obs_size,
                action_size=brax_env.action_size, episode_length=episode_length,
-               reset=reset, step=step)
+               reset=reset, advance=advance, step=step)

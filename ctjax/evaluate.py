@@ -14,10 +14,10 @@ def make_evaluate(env: Env, act: Callable[[Any, jax.Array], jax.Array], episodes
     """Returns ``evaluate(agent_state, key) -> returns [episodes]`` for one member.
 
     Runs until every episode has ended (or the time limit), so early falls end it early.
+    Episodes are not reset: an ended one keeps stepping, masked, until the others end.
     """
     def evaluate(agent_state: Any, key: jax.Array) -> jax.Array:
-        reset_key, step_key = jax.random.split(key)
-        states = jax.vmap(env.reset)(jax.random.split(reset_key, episodes))
+        states = jax.vmap(env.reset)(jax.random.split(key, episodes))
 
         def running(carry):
             _, _, done, t = carry
@@ -26,8 +26,7 @@ def make_evaluate(env: Env, act: Callable[[Any, jax.Array], jax.Array], episodes
         def advance(carry):
             states, returns, done, t = carry
             actions = act(agent_state, states.obs)
-            keys = jax.random.split(jax.random.fold_in(step_key, t), episodes)
-            states, out = jax.vmap(env.step)(states, actions, keys)
+            states, out = jax.vmap(env.advance)(states, actions)
             returns = returns + jnp.where(done, 0.0, out.reward)
             return states, returns, done | out.ended, t + 1
 

@@ -31,26 +31,27 @@ def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7) ->
         return EnvState(physics=obs, obs=obs, t=zero, episode_return=jnp.zeros(()),
                         nonfinite=zero)
 
-    def step(state, action, key):
+    def advance(state, action):
         push = jnp.zeros(obs_size).at[:action_size].set(action)
         next_obs = state.obs + 0.3 * push
         reward = -jnp.sum(jnp.square(next_obs))
         terminated = jnp.any(jnp.abs(next_obs) > 1.0)
         truncated = ~terminated & (state.t + 1 >= episode_length)
-        ended = terminated | truncated
-        fresh = reset(key)
         returned = state.episode_return + reward
-        new = EnvState(physics=jnp.where(ended, fresh.obs, next_obs),
-                       obs=jnp.where(ended, fresh.obs, next_obs),
-                       t=jnp.where(ended, 0, state.t + 1),
-                       episode_return=jnp.where(ended, 0.0, returned), nonfinite=state.nonfinite)
+        new = EnvState(physics=next_obs, obs=next_obs, t=state.t + 1, episode_return=returned,
+                       nonfinite=state.nonfinite)
         out = StepOutput(next_obs=next_obs, reward=reward, terminated=terminated,
                          truncated=truncated, finite=jnp.array(True),
-                         episode_return=jnp.where(ended, returned, 0.0))
+                         episode_return=jnp.where(terminated | truncated, returned, 0.0))
         return new, out
 
+    def step(state, action, key):
+        new, out = advance(state, action)
+        fresh = reset(key)
+        return jax.tree.map(lambda a, b: jnp.where(out.ended, a, b), fresh, new), out
+
     return Env(name="toy", obs_size=obs_size, action_size=action_size,
-               episode_length=episode_length, reset=reset, step=step)
+               episode_length=episode_length, reset=reset, advance=advance, step=step)
 
 
 @pytest.fixture

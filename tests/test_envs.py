@@ -1,0 +1,91 @@
+"""The MJX env wrapper: termination vs truncation, the true final obs, fresh resets, NaN guard."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from ctjax.envs import make_env
+
+LIMIT = 5
+
+
+@pytest.fixture(scope="module")
+def hopper():
+    env = make_env("hopper", episode_length=LIMIT)
+    return env, jax.jit(env.reset), jax.jit(env.step)
+
+
+def _rollout(step, state, steps, key):
+    zero = jnp.zeros(3)
+    outs = []
+    for i in range(steps):
+        state, out = step(state, zero, jax.random.fold_in(key, i))
+        outs.append(out)
+    return state, outs
+
+
+def test_time_limit_truncates_without_terminating(hopper):
+    env, reset, step = hopper
+    state, outs = _rollout(step, reset(jax.random.PRNGKey(0)), LIMIT, jax.random.PRNGKey(1))
+    assert [bool(o.truncated) for o in outs] == [False] * (LIMIT - 1) + [True]
+    assert not any(bool(o.terminated) for o in outs)
+    assert int(state.t) == 0 and float(state.episode_return) == 0.0
+    np.testing.assert_allclose(float(outs[-1].episode_return), sum(float(o.reward) for o in outs),
+                               rtol=1e-5)
+
+
+def test_falling_terminates_and_is_not_a_truncation(hopper):
+    env, reset, step = hopper
+    state = reset(jax.random.PRNGKey(2))
+    tilted = state.physics.pipeline_state.qpos.at[2].set(0.5)  # torso pitch beyond 0.2 rad
+    state = state.replace(physics=state.physics.replace(
+        pipeline_state=state.physics.pipeline_state.replace(qpos=tilted)))
+    state, out = step(state, jnp.zeros(3), jax.random.PRNGKey(3))
+    assert bool(out.terminated) and not bool(out.truncated) and bool(out.finite)
+    assert int(state.t) == 0
+
+
+def test_last_next_obs_is_the_true_successor_not_the_reset(hopper):
+    env, reset, step = hopper
+    long_env = make_env("hopper", episode_length=1000)
+    start = reset(jax.random.PRNGKey(4))
+    state, outs = _rollout(step, start, LIMIT, jax.random.PRNGKey(5))
+    _, long_outs = _rollout(jax.jit(long_env.step), start, LIMIT, jax.random.PRNGKey(5))
+    np.testing.assert_array_equal(np.asarray(outs[-1].next_obs), np.asarray(long_outs[-1].next_obs))
+    assert not np.allclose(np.asarray(outs[-1].next_obs), np.asarray(state.obs))
+
+
+def test_every_episode_end_resets_with_a_fresh_key(hopper):
+    env, reset, step = hopper
+    state = reset(jax.random.PRNGKey(6))
+    starts = [np.asarray(state.obs)]
+    for episode in range(3):
+        state, _ = _rollout(step, state, LIMIT, jax.random.PRNGKey(10 + episode))
+        starts.append(np.asarray(state.obs))
+    for i in range(len(starts)):
+        for j in range(i):
+            assert not np.array_equal(starts[i], starts[j])
+
+
+def test_non_finite_physics_ends_the_episode_and_is_counted(hopper):
+    env, reset, step = hopper
+    state = reset(jax.random.PRNGKey(7))
+    state, _ = step(state, jnp.zeros(3), jax.random.PRNGKey(8))
+    broken = state.physics.pipeline_state.qvel.at[0].set(jnp.nan)
+    state = state.replace(physics=state.physics.replace(
+        pipeline_state=state.physics.pipeline_state.replace(qvel=broken)))
+    state, out = step(state, jnp.zeros(3), jax.random.PRNGKey(9))
+    assert not bool(out.finite) and bool(out.truncated) and not bool(out.terminated)
+    assert int(state.nonfinite) == 1 and int(state.t) == 0
+    assert np.all(np.isfinite(np.asarray(state.obs))) and float(out.reward) == 0.0
+    assert np.all(np.isfinite(np.asarray(out.next_obs)))
+    state, out = step(state, jnp.zeros(3), jax.random.PRNGKey(10))
+    assert bool(out.finite)
+
+
+@pytest.mark.parametrize("name, sizes", [("walker", (17, 6)), ("ant", (27, 8)),
+                                         ("cheetah", (17, 6))])
+def test_every_env_builds_with_its_solver_default(name, sizes):
+    env = make_env(name)
+    assert (env.obs_size, env.action_size) == sizes

@@ -1,0 +1,42 @@
+"""Whole-program behaviour on MJX hopper: member independence and learning."""
+
+import csv
+
+from ctjax import run
+
+
+def _rows(path):
+    with open(path, newline="") as file:
+        return list(csv.DictReader(file))
+
+
+def _by_seed(rows, seed):
+    keep = ("step", "seed", "variant", "return_mean", "return_std")
+    return [{k: r[k] for k in keep} for r in rows if r["seed"] == str(seed)]
+
+
+def test_a_member_depends_only_on_its_seed(tiny_args, tmp_path):
+    for name, extra in [("a", ["seed=0"]), ("b", ["seed=1"]), ("solo", ["seed=1"])]:
+        seeds = "seeds=1" if name == "solo" else "seeds=2"
+        assert run.main(tiny_args("env=hopper", "algo=sac_ct", seeds, *extra, out=name)) == 0
+    first = _by_seed(_rows(tmp_path / "a" / "eval.csv"), 1)  # member 1 of seeds 0, 1
+    second = _by_seed(_rows(tmp_path / "b" / "eval.csv"), 1)  # member 0 of seeds 1, 2
+    assert first == second and len(first) == 2
+
+    solo = _by_seed(_rows(tmp_path / "solo" / "eval.csv"), 1)
+    assert abs(float(solo[0]["return_mean"]) - float(first[0]["return_mean"])) <= 1e-3 * max(
+        1.0, abs(float(first[0]["return_mean"])))
+
+
+def test_sac_and_sac_ct_beat_the_random_policy_on_hopper(tmp_path):
+    argv = ["env=hopper", "sweep.algo=[sac,sac_ct]", "seeds=1", "steps=4000",
+            "train.warmup=1000", "eval.every=1500", "train.batch_size=128",
+            "train.hidden_size=64", "eval.episodes=4", f"out={tmp_path / 'learn'}"]
+    assert run.main(argv) == 0
+    train = _rows(tmp_path / "learn" / "train.csv")
+    random_return = sum(float(r["train_return"]) for r in train if r["phase"] == "warmup") / 2
+    final = [r for r in _rows(tmp_path / "learn" / "eval.csv") if r["step"] == "4000"]
+    assert {r["variant"] for r in final} == {"sac", "sac_ct"}
+    for row in final:
+        assert float(row["return_mean"]) > max(2.5 * random_return, random_return + 50), (
+            row, random_return)
