@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import time
-import types
 import typing
 from dataclasses import dataclass, field
 
@@ -118,18 +117,22 @@ def _leaf_types(cls, prefix="") -> dict[str, type]:
 LEAVES = _leaf_types(Config)
 
 
-def _type_name(hint) -> str:
+def _base_type(hint) -> tuple[type, bool]:
+    """``(int, True)`` for ``int | None``; ``(float, False)`` for ``float``."""
     args = [a for a in typing.get_args(hint) if a is not type(None)]
-    base = args[0] if args else hint
+    return (args[0], True) if args else (hint, False)
+
+
+def _type_name(hint) -> str:
+    base, optional = _base_type(hint)
     name = {int: "an integer", float: "a number", bool: "true or false", str: "a string"}[base]
-    return name + (" or none" if args else "")
+    return name + (" or none" if optional else "")
 
 
 def parse_value(key: str, text: str):
     """Converts the text of one override to the type that ``key`` holds."""
     hint = LEAVES[key]
-    optional = isinstance(hint, types.UnionType) and type(None) in typing.get_args(hint)
-    base = [a for a in typing.get_args(hint) if a is not type(None)][0] if optional else hint
+    base, optional = _base_type(hint)
     value = text.strip()
     if optional and value.lower() in ("none", "null"):
         return None
