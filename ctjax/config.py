@@ -82,6 +82,12 @@ class EvalConfig:
 
 
 @dataclass(frozen=True)
+class CheckpointConfig:
+    every: int = 50_000  # env steps between checkpoints (taken at the next chunk end)
+    keep: int = 2
+
+
+@dataclass(frozen=True)
 class Config:
     env: str = "hopper"
     algo: str = "sac_ct"
@@ -95,6 +101,7 @@ class Config:
     td3: TD3Config = field(default_factory=TD3Config)
     ct: CTConfig = field(default_factory=CTConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+    checkpoint: CheckpointConfig = field(default_factory=CheckpointConfig)
     sweep: tuple[tuple[str, tuple], ...] = ()  # ((key, (value, ...)), ...) in command order
 
     @property
@@ -225,7 +232,8 @@ def validate(cfg: Config) -> None:
                 "physics.episode_length": cfg.physics.episode_length,
                 "td3.policy_delay": cfg.td3.policy_delay, "sac.lr": cfg.sac.lr,
                 "td3.lr": cfg.td3.lr, "ct.beta_lr": cfg.ct.beta_lr, "ct.disc_lr": cfg.ct.disc_lr,
-                "sac.init_alpha": cfg.sac.init_alpha}
+                "sac.init_alpha": cfg.sac.init_alpha, "checkpoint.every": cfg.checkpoint.every,
+                "checkpoint.keep": cfg.checkpoint.keep}
     for key, value in positive.items():
         _require(value > 0, f"{key}={value} must be positive")
     for key in ("physics.iterations", "physics.ls_iterations"):

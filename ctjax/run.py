@@ -1,11 +1,16 @@
-"""The thin shell around the compiled program: config, run directory, logs, progress, summary.
+"""The thin shell around the compiled program: config, run directory, logs, checkpoints,
+progress and summary.
 
 A run directory holds (DESIGN §4):
 - ``config.json``: the resolved config, every key as ``dotted.key: value``;
 - ``members.csv``: member, seed, variant;
 - ``eval.csv``: one row per (step, member): seed, variant, return mean and std over episodes;
 - ``train.csv``: one row per (chunk, member): losses, alpha, beta, mean distance, counts;
+- ``checkpoints/``: the last ``checkpoint.keep`` orbax checkpoints of the whole train state;
 - ``summary.json``: final returns per member and per variant, timing and the device.
+
+``resume=DIR`` continues from the newest complete checkpoint (``steps=`` may extend the run);
+``stop_after=N`` checkpoints at the first chunk end at or after N env steps and exits 0.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import jax
 import numpy as np
 from tqdm import tqdm
 
+from ctjax import checkpoint
 from ctjax import config as configuration
 from ctjax.config import Config, ConfigError
 from ctjax.members import expand, member_params
@@ -27,18 +33,19 @@ from ctjax.train import compile_members, make_trainer
 
 EVAL_COLUMNS = ["step", "member", "seed", "variant", "return_mean", "return_std"]
 TRAIN_COLUMNS = ["step", "member", "seed", "variant", "phase", "episodes", "train_return",
-                 "nonfinite", "critic_loss", "actor_loss", "q_mean", "alpha", "alpha_loss",
-                 "entropy", "beta", "distance", "disc_loss", "eps_mean"]
+                 "nonfinite", "diverged", "critic_loss", "actor_loss", "q_mean", "alpha",
+                 "alpha_loss", "entropy", "beta", "distance", "disc_loss", "eps_mean"]
+RESUMABLE = ("steps",)  # keys that resume= may change
 
 
-def schedule(cfg: Config) -> list[tuple[str, int]]:
-    """``(phase, env steps)`` segments: the warm-up, then learning chunks of ``eval.every``."""
-    segments = [("warmup", cfg.train.warmup)]
+def schedule(cfg: Config) -> list[tuple[str, int, int]]:
+    """``(phase, env steps, step at its end)``: the warm-up, then chunks of ``eval.every``."""
+    segments = [("warmup", cfg.train.warmup, cfg.train.warmup)]
     done = cfg.train.warmup
     while done < cfg.steps:
         length = min(cfg.eval.every, cfg.steps - done)
-        segments.append(("learn", length))
         done += length
+        segments.append(("learn", length, done))
     return segments
 
 
@@ -49,17 +56,55 @@ def check_out_dir(out: str) -> None:
                           "empty directory")
 
 
-class _Table:
-    """An append-only CSV file, flushed after every chunk so a crash loses at most one."""
+def _as_override(key: str, value) -> str:
+    if value is None:
+        return f"{key}=none"
+    if isinstance(value, list):
+        return f"{key}=[{','.join(str(v) for v in value)}]"
+    return f"{key}={str(value).lower() if isinstance(value, bool) else value}"
 
-    def __init__(self, path: Path, columns: list[str]):
-        self._file = path.open("w", newline="")
+
+def resumed_config(run_dir: Path, overrides: list[str]) -> Config:
+    """The saved config of ``run_dir`` with the few overrides a resume may make."""
+    saved_path = run_dir / "config.json"
+    if not saved_path.is_file():
+        raise ConfigError(f"resume={str(run_dir)!r} has no config.json; allowed: a ctjax run "
+                          "directory")
+    for override in overrides:
+        key = override.partition("=")[0]
+        if key not in RESUMABLE:
+            raise ConfigError(f"{key} cannot change on resume; allowed: "
+                              f"{', '.join(RESUMABLE)}, stop_after")
+    saved = json.loads(saved_path.read_text())
+    # The buffer keeps the capacity it was made with when steps= extends the run.
+    capacity = min(saved["train.buffer_size"], saved["steps"])
+    args = [_as_override(k, v) for k, v in saved.items()] + [f"train.buffer_size={capacity}"]
+    cfg = configuration.parse(args + overrides)
+    if cfg.steps < saved["steps"]:
+        raise ConfigError(f"steps={cfg.steps} is below the run's steps={saved['steps']}; "
+                          "allowed: the same or more")
+    return cfg
+
+
+class _Table:
+    """A CSV file written row by row and flushed per chunk; ``rows`` counts the data rows."""
+
+    def __init__(self, path: Path, columns: list[str], keep_rows: int | None = None):
+        if keep_rows is not None:  # resuming: drop rows written after the checkpoint
+            with path.open(newline="") as file:
+                kept = list(csv.reader(file))[: keep_rows + 1]
+            with path.open("w", newline="") as file:
+                csv.writer(file).writerows(kept)
+        self._file = path.open("a" if keep_rows is not None else "w", newline="")
         self._writer = csv.DictWriter(self._file, columns, restval="", extrasaction="ignore")
-        self._writer.writeheader()
+        if keep_rows is None:
+            self._writer.writeheader()
+        self.rows = keep_rows or 0
 
     def write(self, rows: list[dict]) -> None:
         self._writer.writerows(rows)
         self._file.flush()
+        self.rows += len(rows)
 
     def close(self) -> None:
         self._file.close()
@@ -70,31 +115,46 @@ def _scalar(value) -> float | int:
     return round(value, 6) if isinstance(value, float) else value
 
 
-def run(cfg: Config, progress: bool = True) -> dict:
-    """Trains every member of ``cfg`` and writes the run directory; returns the summary."""
-    flat = configuration.flatten(cfg)
-    print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
+def _abstract(tree):
+    device = jax.sharding.SingleDeviceSharding(jax.devices()[0])
+    return jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=device), tree)
+
+
+def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
+        resume: bool = False) -> dict | None:
+    """Trains every member of ``cfg`` and writes the run directory; returns the summary, or
+    None when ``stop_after`` stopped the run early."""
     members = expand(cfg)
     params = member_params(members)
     trainer = make_trainer(cfg)
-
     out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "config.json").write_text(json.dumps(flat, indent=2) + "\n")
-    with (out / "members.csv").open("w", newline="") as file:
-        writer = csv.writer(file)
-        writer.writerow(["member", "seed", "variant"])
-        writer.writerows([m.index, m.seed, m.variant] for m in members)
-    eval_log = _Table(out / "eval.csv", EVAL_COLUMNS)
-    train_log = _Table(out / "train.csv", TRAIN_COLUMNS)
-    identity = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in members]
+    shape = jax.eval_shape(jax.vmap(trainer.init), params)
+    identity = checkpoint.identity(cfg, len(members), shape)
 
-    state = jax.jit(jax.vmap(trainer.init))(params)
-    compiled, compile_seconds, run_seconds = {}, 0.0, 0.0
-    final = {}
-    bar = tqdm(total=len(members) * cfg.steps, unit="member-step", unit_scale=True,
-               disable=not progress, dynamic_ncols=True)
-    for phase, length in schedule(cfg):
+    if resume:
+        state, meta = checkpoint.restore(out, _abstract(shape), identity)
+        start, rows = meta["step"], meta["rows"]
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+        with (out / "members.csv").open("w", newline="") as file:
+            writer = csv.writer(file)
+            writer.writerow(["member", "seed", "variant"])
+            writer.writerows([m.index, m.seed, m.variant] for m in members)
+        state = jax.jit(jax.vmap(trainer.init))(params)
+        start, rows = 0, {"eval": None, "train": None}
+    flat = configuration.flatten(cfg)
+    print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
+    (out / "config.json").write_text(json.dumps(flat, indent=2) + "\n")
+    eval_log = _Table(out / "eval.csv", EVAL_COLUMNS, rows["eval"])
+    train_log = _Table(out / "train.csv", TRAIN_COLUMNS, rows["train"])
+    who = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in members]
+
+    compiled, compile_seconds, run_seconds, last_saved = {}, 0.0, 0.0, start
+    bar = tqdm(total=len(members) * cfg.steps, initial=len(members) * start,
+               unit="member-step", unit_scale=True, disable=not progress, dynamic_ncols=True)
+    for phase, length, end in schedule(cfg):
+        if end <= start:
+            continue
         if (phase, length) not in compiled:
             started = time.perf_counter()
             fn = compile_members(getattr(trainer, phase), length)
@@ -104,59 +164,100 @@ def run(cfg: Config, progress: bool = True) -> dict:
         state, metrics = compiled[phase, length](state, params)
         metrics = jax.device_get(metrics)
         run_seconds += time.perf_counter() - started
-        rows = []
-        for i, who in enumerate(identity):
-            row = {**who, "phase": phase}
-            row.update({k: _scalar(v[i]) for k, v in metrics.items() if k != "eval_returns"})
-            rows.append(row)
-        train_log.write(rows)
+        train_log.write([{**w, "phase": phase, **{k: _scalar(v[i]) for k, v in metrics.items()
+                                                  if k != "eval_returns"}}
+                         for i, w in enumerate(who)])
         if "eval_returns" in metrics:
             returns = np.asarray(metrics["eval_returns"])
-            step = int(metrics["step"][0])
-            eval_rows = [{"step": step, **who, "return_mean": _scalar(returns[i].mean()),
-                          "return_std": _scalar(returns[i].std())}
-                         for i, who in enumerate(identity)]
-            eval_log.write(eval_rows)
-            final = {row["member"]: row for row in eval_rows}
+            eval_log.write([{"step": end, **w, "return_mean": _scalar(returns[i].mean()),
+                             "return_std": _scalar(returns[i].std())}
+                            for i, w in enumerate(who)])
             bar.set_postfix(eval_return=f"{returns.mean():.1f}")
         bar.update(len(members) * length)
+        stopping = stop_after is not None and stop_after <= end < cfg.steps
+        if end == cfg.steps or stopping or end - last_saved >= cfg.checkpoint.every:
+            meta = {"step": end, "rows": {"eval": eval_log.rows, "train": train_log.rows},
+                    "identity": identity}
+            checkpoint.save(out, end, state, meta, cfg.checkpoint.keep)
+            last_saved = end
+        if stopping:
+            bar.close()
+            print(f"ctjax: stopped at step {end} (stop_after={stop_after}); continue with: "
+                  f"python -m ctjax.train resume={out}")
+            return None
     bar.close()
     eval_log.close()
     train_log.close()
 
-    summary = _summary(cfg, members, final, metrics, compile_seconds, run_seconds)
+    summary = _summary(cfg, members, out, state, compile_seconds, run_seconds, start)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(f"ctjax: {len(members)} members x {cfg.steps} steps, compile {compile_seconds:.1f} s, "
           f"{summary['timing']['member_steps_per_s']:.0f} member-steps/s; wrote {out}")
     return summary
 
 
-def _summary(cfg, members, final, metrics, compile_seconds, run_seconds) -> dict:
+def _diverged(state) -> np.ndarray:
+    """Per member: does any parameter of the agent or the discriminator hold a non-finite?"""
+    leaves = jax.tree.leaves((state.agent, state.mixing))
+    finite = [np.isfinite(np.asarray(x)).reshape(x.shape[0], -1).all(axis=1) for x in leaves]
+    return ~np.all(finite, axis=0)
+
+
+def _summary(cfg, members, out, state, compile_seconds, run_seconds, start) -> dict:
+    with (out / "eval.csv").open(newline="") as file:
+        last = {int(r["member"]): r for r in csv.DictReader(file)}
+    nonfinite, diverged = np.asarray(state.env.nonfinite), _diverged(state)
+    final = [{"member": m.index, "seed": m.seed, "variant": m.variant,
+              "step": int(last[m.index]["step"]),
+              "return_mean": float(last[m.index]["return_mean"]),
+              "return_std": float(last[m.index]["return_std"]),
+              "nonfinite": int(nonfinite[m.index]), "diverged": bool(diverged[m.index])}
+             for m in members]
     per_variant = {}
-    for m in members:
-        per_variant.setdefault(m.variant, []).append(final[m.index]["return_mean"])
+    for row in final:
+        per_variant.setdefault(row["variant"], []).append(row["return_mean"])
     device = jax.devices()[0]
     memory = device.memory_stats() or {}
+    member_steps = len(members) * (cfg.steps - start)
     return {
-        "env": cfg.env, "steps": cfg.steps, "members": len(members),
-        "final": [{**final[m.index], "nonfinite": int(metrics["nonfinite"][m.index])}
-                  for m in members],
+        "env": cfg.env, "steps": cfg.steps, "members": len(members), "final": final,
+        "diverged_members": [row["member"] for row in final if row["diverged"]],
         "variants": {label: {"seeds": len(v), "return_mean": float(np.mean(v)),
                              "return_std": float(np.std(v))} for label, v in per_variant.items()},
         "timing": {"compile_s": round(compile_seconds, 2), "run_s": round(run_seconds, 2),
-                   "member_steps_per_s": len(members) * cfg.steps / max(run_seconds, 1e-9),
-                   "device": device.device_kind, "platform": device.platform,
-                   "jax": jax.__version__, "peak_device_bytes": memory.get("peak_bytes_in_use")},
+                   "member_steps_per_s": member_steps / max(run_seconds, 1e-9),
+                   "resumed_at": start, "device": device.device_kind,
+                   "platform": device.platform, "jax": jax.__version__,
+                   "peak_device_bytes": memory.get("peak_bytes_in_use")},
     }
+
+
+def _control(argv: list[str]) -> tuple[dict, list[str]]:
+    """Splits off the run-control arguments ``resume=`` and ``stop_after=``."""
+    control = {a.partition("=")[0]: a.partition("=")[2] for a in argv
+               if a.partition("=")[0] in ("resume", "stop_after")}
+    rest = [a for a in argv if a.partition("=")[0] not in ("resume", "stop_after")]
+    return control, rest
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    control, rest = _control(argv)
     try:
-        cfg = configuration.parse(argv)
-        check_out_dir(cfg.out)
+        stop_after = None
+        if "stop_after" in control:
+            text = control["stop_after"]
+            if not text.isdigit() or int(text) <= 0:
+                raise ConfigError(f"stop_after={text!r} is not allowed; allowed: a positive "
+                                  "integer (env steps)")
+            stop_after = int(text)
+        if "resume" in control:
+            cfg = resumed_config(Path(control["resume"]), rest)
+        else:
+            cfg = configuration.parse(rest)
+            check_out_dir(cfg.out)
+        run(cfg, stop_after=stop_after, resume="resume" in control)
     except ConfigError as error:
         print(f"ctjax: error: {error}", file=sys.stderr)
         return 2
-    run(cfg)
     return 0

@@ -147,6 +147,8 @@ def _summarise(metrics: dict, state: TrainState) -> dict:
     summary["train_return"] = jnp.where(
         episodes > 0, metrics["return_sum"].sum() / jnp.maximum(episodes, 1), jnp.nan)
     summary["nonfinite"] = state.env.nonfinite
+    summary["diverged"] = ~jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in
+                                              jax.tree.leaves((state.agent, state.mixing))]))
     summary["step"] = state.step
     return summary
 
