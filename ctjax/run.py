@@ -76,9 +76,11 @@ def resumed_config(run_dir: Path, overrides: list[str]) -> Config:
             raise ConfigError(f"{key} cannot change on resume; allowed: "
                               f"{', '.join(RESUMABLE)}, stop_after")
     saved = json.loads(saved_path.read_text())
-    # The buffer keeps the capacity it was made with when steps= extends the run.
+    # The buffer keeps the capacity it was made with when steps= extends the run, and the run
+    # continues where it is now, wherever it was first written.
     capacity = min(saved["train.buffer_size"], saved["steps"])
-    args = [_as_override(k, v) for k, v in saved.items()] + [f"train.buffer_size={capacity}"]
+    args = [_as_override(k, v) for k, v in saved.items()] + [f"train.buffer_size={capacity}",
+                                                             f"out={run_dir}"]
     cfg = configuration.parse(args + overrides)
     if cfg.steps < saved["steps"]:
         raise ConfigError(f"steps={cfg.steps} is below the run's steps={saved['steps']}; "
@@ -90,16 +92,15 @@ class _Table:
     """A CSV file written row by row and flushed per chunk; ``rows`` counts the data rows."""
 
     def __init__(self, path: Path, columns: list[str], keep_rows: int | None = None):
-        if keep_rows is not None:  # resuming: drop rows written after the checkpoint
+        kept = []
+        if keep_rows is not None:  # resuming: drop the rows written after the checkpoint
             with path.open(newline="") as file:
-                kept = list(csv.reader(file))[: keep_rows + 1]
-            with path.open("w", newline="") as file:
-                csv.writer(file).writerows(kept)
-        self._file = path.open("a" if keep_rows is not None else "w", newline="")
+                kept = [row for row in csv.reader(file) if row != columns][:keep_rows]
+        self._file = path.open("w", newline="")
+        csv.writer(self._file).writerows([columns, *kept])
+        self._file.flush()
         self._writer = csv.DictWriter(self._file, columns, restval="", extrasaction="ignore")
-        if keep_rows is None:
-            self._writer.writeheader()
-        self.rows = keep_rows or 0
+        self.rows = len(kept)
 
     def write(self, rows: list[dict]) -> None:
         self._writer.writerows(rows)

@@ -54,6 +54,17 @@ def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7) ->
                episode_length=episode_length, reset=reset, advance=advance, step=step)
 
 
+@pytest.fixture(scope="session")
+def hopper_run(tmp_path_factory):
+    """One finished tiny run (hopper, sac_ct, seeds=2, seed=0), checkpointed every chunk."""
+    from ctjax import run
+
+    out = tmp_path_factory.mktemp("hopper") / "run"
+    argv = [*TINY, "env=hopper", "algo=sac_ct", "seeds=2", "checkpoint.every=40", f"out={out}"]
+    assert run.main(argv) == 0
+    return out, argv
+
+
 @pytest.fixture
 def tiny_args(tmp_path):
     """Returns ``f(*overrides) -> argv`` for a tiny run writing under a fresh directory."""

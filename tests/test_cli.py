@@ -18,11 +18,17 @@ def _rows(path):
 
 @pytest.mark.parametrize("env, algo", [("hopper", "sac_ct"), ("walker2d", "td3_ct"),
                                        ("ant", "sac"), ("halfcheetah", "td3")])
-def test_tiny_run_writes_config_logs_and_summary(env, algo, tiny_args, tmp_path, capsys):
-    assert run.main(tiny_args(f"env={env}", f"algo={algo}", "seeds=2")) == 0
-    out = tmp_path / "run"
+def test_tiny_run_writes_config_logs_and_summary(env, algo, tiny_args, tmp_path, capsys,
+                                                 request):
+    if env == "hopper":  # the shared run of conftest.hopper_run
+        out, _ = request.getfixturevalue("hopper_run")
+    else:
+        assert run.main(tiny_args(f"env={env}", f"algo={algo}", "seeds=2")) == 0
+        out = tmp_path / "run"
+        printed = capsys.readouterr().out
+        assert "ctjax: resolved config" in printed and f"  algo={algo}" in printed
     assert sorted(p.name for p in out.iterdir()) == [
-        "config.json", "eval.csv", "members.csv", "summary.json", "train.csv"]
+        "checkpoints", "config.json", "eval.csv", "members.csv", "summary.json", "train.csv"]
     resolved = json.loads((out / "config.json").read_text())
     assert resolved["env"] in ("hopper", "walker", "ant", "cheetah") and resolved["algo"] == algo
     assert resolved["physics.iterations"] >= 1 and resolved["physics.ls_iterations"] >= 1
@@ -40,15 +46,14 @@ def test_tiny_run_writes_config_logs_and_summary(env, algo, tiny_args, tmp_path,
     learn = train[2:]
     assert all(float(r["critic_loss"]) >= 0 for r in learn)
     assert all(r["beta"] != "" and r["distance"] != "" for r in learn)
-    assert all(r["nonfinite"] == "0" for r in train)
+    assert all(r["nonfinite"] == "0" and r["diverged"] == "False" for r in train)
     assert all((r["alpha"] != "") == algo.startswith("sac") for r in learn)
 
     summary = json.loads((out / "summary.json").read_text())
     assert summary["members"] == 2 and len(summary["final"]) == 2
     assert summary["final"][1]["return_mean"] == float(evals[-1]["return_mean"])
     assert summary["timing"]["member_steps_per_s"] > 0
-    printed = capsys.readouterr().out
-    assert "ctjax: resolved config" in printed and f"  algo={algo}" in printed
+    assert summary["diverged_members"] == [] and not any(r["diverged"] for r in summary["final"])
 
 
 BAD = [

@@ -15,11 +15,10 @@ def _by_seed(rows, seed):
     return [{k: r[k] for k in keep} for r in rows if r["seed"] == str(seed)]
 
 
-def test_a_member_depends_only_on_its_seed(tiny_args, tmp_path):
-    for name, extra in [("a", ["seed=0"]), ("b", ["seed=1"]), ("solo", ["seed=1"])]:
-        seeds = "seeds=1" if name == "solo" else "seeds=2"
-        assert run.main(tiny_args("env=hopper", "algo=sac_ct", seeds, *extra, out=name)) == 0
-    first = _by_seed(_rows(tmp_path / "a" / "eval.csv"), 1)  # member 1 of seeds 0, 1
+def test_a_member_depends_only_on_its_seed(hopper_run, tiny_args, tmp_path):
+    for name, seeds in [("b", "seeds=2"), ("solo", "seeds=1")]:
+        assert run.main(tiny_args("env=hopper", "algo=sac_ct", seeds, "seed=1", out=name)) == 0
+    first = _by_seed(_rows(hopper_run[0] / "eval.csv"), 1)  # member 1 of seeds 0, 1
     second = _by_seed(_rows(tmp_path / "b" / "eval.csv"), 1)  # member 0 of seeds 1, 2
     assert first == second and len(first) == 2
 
