@@ -93,8 +93,7 @@ def make_trainer(cfg: Config, env: Env | None = None) -> Trainer:
         action = jax.random.uniform(action_key, (env.action_size,), minval=-1.0, maxval=1.0)
         return interact(state.replace(key=key), action, reset_key)
 
-    def critic_step(carry, _):
-        state, params = carry
+    def critic_step(params: MemberParams, state: TrainState, _):
         key, action_key, reset_key, sample_key, mix_key, critic_key = jax.random.split(
             state.key, 6)
         action = agent.explore(state.agent, state.env.obs, action_key)
@@ -105,18 +104,18 @@ def make_trainer(cfg: Config, env: Env | None = None) -> Trainer:
                                                   params.mixing, mix_key)
         agent_state, critic_metrics = agent.update_critic(state.agent, batch, critic_key)
         state = state.replace(agent=agent_state, mixing=mixing)
-        return (state, params), (batch, {**episode_metrics, **mix_metrics, **critic_metrics})
+        return state, (batch, {**episode_metrics, **mix_metrics, **critic_metrics})
 
-    def learn_step(carry, _):
-        (state, params), (batches, metrics) = jax.lax.scan(
-            critic_step, carry, length=agent.policy_delay)
+    def learn_step(params: MemberParams, state: TrainState, _):
+        state, (batches, metrics) = jax.lax.scan(
+            partial(critic_step, params), state, length=agent.policy_delay)
         key, actor_key = jax.random.split(state.key)
         last_batch = jax.tree.map(lambda x: x[-1], batches)
         agent_state, actor_metrics = agent.update_actor(state.agent, last_batch, actor_key)
         metrics = {**jax.tree.map(jnp.mean, metrics), **actor_metrics,
                    "episodes": metrics["episodes"].sum(),
                    "return_sum": metrics["return_sum"].sum()}
-        return (state.replace(agent=agent_state, key=key), params), metrics
+        return state.replace(agent=agent_state, key=key), metrics
 
     def warmup(state: TrainState, params: MemberParams, length: int):
         del params
@@ -125,8 +124,8 @@ def make_trainer(cfg: Config, env: Env | None = None) -> Trainer:
 
     def learn(state: TrainState, params: MemberParams, length: int):
         """``length`` env steps of learning (a multiple of the policy delay), then evaluation."""
-        (state, _), metrics = jax.lax.scan(learn_step, (state, params),
-                                           length=length // agent.policy_delay)
+        state, metrics = jax.lax.scan(partial(learn_step, params), state,
+                                      length=length // agent.policy_delay)
         key, eval_key = jax.random.split(state.key)
         summary = _summarise(metrics, state)
         summary["eval_returns"] = evaluate(state.agent, eval_key)

@@ -18,6 +18,8 @@ from ctjax.members import expand, member_params
 from ctjax.train import compile_members, make_trainer
 from tests.conftest import toy_env
 
+pytestmark = pytest.mark.xdist_group("hopper_run")  # one worker builds the shared run once
+
 
 def _logs(run_dir):
     return [(run_dir / name).read_text() for name in ("eval.csv", "train.csv")]

@@ -16,8 +16,9 @@ def _rows(path):
         return list(csv.DictReader(file))
 
 
-@pytest.mark.parametrize("env, algo", [("hopper", "sac_ct"), ("walker2d", "td3_ct"),
-                                       ("ant", "sac"), ("halfcheetah", "td3")])
+@pytest.mark.parametrize("env, algo", [
+    pytest.param("hopper", "sac_ct", marks=pytest.mark.xdist_group("hopper_run")),
+    ("walker2d", "td3_ct"), ("ant", "sac"), ("halfcheetah", "td3")])
 def test_tiny_run_writes_config_logs_and_summary(env, algo, tiny_args, tmp_path, capsys,
                                                  request):
     if env == "hopper":  # the shared run of conftest.hopper_run

@@ -2,6 +2,8 @@
 
 import csv
 
+import pytest
+
 from ctjax import run
 
 
@@ -15,6 +17,7 @@ def _by_seed(rows, seed):
     return [{k: r[k] for k in keep} for r in rows if r["seed"] == str(seed)]
 
 
+@pytest.mark.xdist_group("hopper_run")
 def test_a_member_depends_only_on_its_seed(hopper_run, tiny_args, tmp_path):
     for name, seeds in [("b", "seeds=2"), ("solo", "seeds=1")]:
         assert run.main(tiny_args("env=hopper", "algo=sac_ct", seeds, "seed=1", out=name)) == 0
