@@ -16,6 +16,8 @@ A run directory holds (DESIGN §4):
 from __future__ import annotations
 
 import csv
+import dataclasses
+import functools
 import json
 import sys
 import time
@@ -121,13 +123,21 @@ def _abstract(tree):
     return jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=device), tree)
 
 
+@functools.lru_cache(maxsize=4)
+def _programs(static: Config):
+    """The trainer, its init and a cache of its compiled chunks for one config; runs in one
+    process that differ only in seed or run directory (a notebook's, a test's) reuse them."""
+    trainer = make_trainer(static)
+    return trainer, jax.jit(jax.vmap(trainer.init)), {}
+
+
 def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
         resume: bool = False) -> dict | None:
     """Trains every member of ``cfg`` and writes the run directory; returns the summary, or
     None when ``stop_after`` stopped the run early."""
     members = expand(cfg)
     params = member_params(members)
-    trainer = make_trainer(cfg)
+    trainer, init, compiled = _programs(dataclasses.replace(cfg, seed=0, out=""))
     out = Path(cfg.out)
     shape = jax.eval_shape(jax.vmap(trainer.init), params)
     identity = checkpoint.identity(cfg, len(members), shape)
@@ -141,7 +151,7 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
             writer = csv.writer(file)
             writer.writerow(["member", "seed", "variant"])
             writer.writerows([m.index, m.seed, m.variant] for m in members)
-        state = jax.jit(jax.vmap(trainer.init))(params)
+        state = init(params)
         start, rows = 0, {"eval": None, "train": None}
     flat = configuration.flatten(cfg)
     print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
@@ -150,7 +160,7 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     train_log = _Table(out / "train.csv", TRAIN_COLUMNS, rows["train"])
     who = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in members]
 
-    compiled, compile_seconds, run_seconds, last_saved = {}, 0.0, 0.0, start
+    compile_seconds, run_seconds, last_saved = 0.0, 0.0, start
     bar = tqdm(total=len(members) * cfg.steps, initial=len(members) * start,
                unit="member-step", unit_scale=True, disable=not progress, dynamic_ncols=True)
     for phase, length, end in schedule(cfg):

@@ -71,20 +71,51 @@ def test_resume_with_more_steps_continues_the_logs(hopper_run, tmp_path):
     assert json.loads((longer / "summary.json").read_text())["final"][0]["step"] == 160
 
 
+def _spawn(argv):
+    env = {**os.environ, "JAX_COMPILATION_CACHE_DIR": jax.config.jax_compilation_cache_dir,
+           "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS": "1"}
+    return subprocess.Popen([sys.executable, "-m", "ctjax.train", *argv], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def _kill_when(process, ready, timeout=300):
+    deadline = time.time() + timeout
+    while not ready() and time.time() < deadline and process.poll() is None:
+        time.sleep(0.002)
+    seen = ready()
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    return seen
+
+
+def _entries(run_dir):
+    directory = run_dir / "checkpoints"
+    return os.listdir(directory) if directory.is_dir() else []
+
+
 def test_kill_9_during_training_loses_only_the_steps_since_the_checkpoint(hopper_run, tmp_path):
     out, argv = hopper_run
     killed = tmp_path / "killed"
-    env = {**os.environ, "JAX_COMPILATION_CACHE_DIR": jax.config.jax_compilation_cache_dir,
-           "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS": "1"}
-    process = subprocess.Popen([sys.executable, "-m", "ctjax.train", *argv, f"out={killed}"],
-                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 300
-    while checkpoint.latest(killed) is None and time.time() < deadline and process.poll() is None:
-        time.sleep(0.05)
-    process.send_signal(signal.SIGKILL)
-    process.wait()
+    process = _spawn([*argv, f"out={killed}"])
+    assert _kill_when(process, lambda: checkpoint.latest(killed) is not None)
     step = checkpoint.latest(killed)
     assert step is not None and step < 120
+    assert run.main([f"resume={killed}"]) == 0
+    assert _logs(killed) == _logs(out)
+
+
+def test_kill_9_during_a_checkpoint_write_keeps_the_previous_one(hopper_run, tmp_path):
+    out, argv = hopper_run
+    killed = tmp_path / "mid_write"
+    process = _spawn([*argv, f"out={killed}"])
+
+    def writing_the_second():
+        names = _entries(killed)
+        return any(n.isdigit() for n in names) and any("tmp" in n for n in names)
+
+    assert _kill_when(process, writing_the_second)
+    assert any("tmp" in n for n in _entries(killed))  # the write was cut short
+    assert checkpoint.latest(killed) is not None
     assert run.main([f"resume={killed}"]) == 0
     assert _logs(killed) == _logs(out)
 
