@@ -78,15 +78,14 @@ def resumed_config(run_dir: Path, overrides: list[str]) -> Config:
             raise ConfigError(f"{key} cannot change on resume; allowed: "
                               f"{', '.join(RESUMABLE)}, stop_after")
     saved = json.loads(saved_path.read_text())
-    # The buffer keeps the capacity it was made with when steps= extends the run, and the run
-    # continues where it is now, wherever it was first written.
-    capacity = min(saved["train.buffer_size"], saved["steps"])
-    args = [_as_override(k, v) for k, v in saved.items()] + [f"train.buffer_size={capacity}",
-                                                             f"out={run_dir}"]
+    args = [_as_override(k, v) for k, v in saved.items()] + [f"out={run_dir}"]
     cfg = configuration.parse(args + overrides)
     if cfg.steps < saved["steps"]:
         raise ConfigError(f"steps={cfg.steps} is below the run's steps={saved['steps']}; "
                           "allowed: the same or more")
+    if cfg.steps > saved["steps"]:  # the buffer keeps the capacity it was made with
+        capacity = min(saved["train.buffer_size"], saved["steps"])
+        cfg = configuration.parse(args + overrides + [f"train.buffer_size={capacity}"])
     return cfg
 
 

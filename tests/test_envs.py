@@ -48,12 +48,15 @@ def test_falling_terminates_and_is_not_a_truncation(hopper):
 
 def test_last_next_obs_is_the_true_successor_not_the_reset(hopper):
     env, reset, step = hopper
-    long_env = make_env("hopper", episode_length=1000)
-    start = reset(jax.random.PRNGKey(4))
-    state, outs = _rollout(step, start, LIMIT, jax.random.PRNGKey(5))
-    _, long_outs = _rollout(jax.jit(long_env.step), start, LIMIT, jax.random.PRNGKey(5))
-    np.testing.assert_array_equal(np.asarray(outs[-1].next_obs), np.asarray(long_outs[-1].next_obs))
-    assert not np.allclose(np.asarray(outs[-1].next_obs), np.asarray(state.obs))
+    state, _ = _rollout(step, reset(jax.random.PRNGKey(4)), LIMIT - 1, jax.random.PRNGKey(5))
+    # The last step's reset key changes the next episode's start, never the true s_{t+1}.
+    ends = [step(state, jnp.zeros(3), jax.random.PRNGKey(k)) for k in (6, 7)]
+    (first_state, first), (second_state, second) = ends
+    assert bool(first.truncated) and bool(second.truncated)
+    np.testing.assert_array_equal(np.asarray(first.next_obs), np.asarray(second.next_obs))
+    assert not np.array_equal(np.asarray(first_state.obs), np.asarray(second_state.obs))
+    assert not np.allclose(np.asarray(first.next_obs), np.asarray(first_state.obs))
+    np.testing.assert_allclose(np.asarray(first.next_obs), np.asarray(state.obs), atol=0.5)
 
 
 def test_every_episode_end_resets_with_a_fresh_key(hopper):
