@@ -57,7 +57,8 @@ class Env(NamedTuple):
     step: Callable[[EnvState, jax.Array, jax.Array], tuple[EnvState, StepOutput]]  # resets
 
 
-def _all_finite(*trees) -> jax.Array:
+def all_finite(*trees) -> jax.Array:
+    """True when every leaf of every tree is finite (a scalar bool)."""
     leaves = jax.tree.leaves(trees)
     return jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in leaves]))
 
@@ -85,7 +86,7 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
         chex.assert_shape(action, (brax_env.action_size,))
         stepped = brax_env.step(state.physics, action)
         pipeline = stepped.pipeline_state
-        finite = _all_finite(stepped.obs, stepped.reward, pipeline.q, pipeline.qd)
+        finite = all_finite(stepped.obs, stepped.reward, pipeline.q, pipeline.qd)
         reward = jnp.where(finite, stepped.reward, 0.0)
         next_obs = jnp.where(finite, stepped.obs, 0.0)
         terminated = finite & (stepped.done > 0.5)

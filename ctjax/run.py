@@ -31,7 +31,7 @@ from ctjax import checkpoint
 from ctjax import config as configuration
 from ctjax.config import Config, ConfigError
 from ctjax.members import expand, member_params
-from ctjax.train import compile_members, make_trainer
+from ctjax.train import compile_members, diverged, make_trainer
 
 EVAL_COLUMNS = ["step", "member", "seed", "variant", "return_mean", "return_std"]
 TRAIN_COLUMNS = ["step", "member", "seed", "variant", "phase", "episodes", "train_return",
@@ -206,22 +206,16 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     return summary
 
 
-def _diverged(state) -> np.ndarray:
-    """Per member: does any parameter of the agent or the discriminator hold a non-finite?"""
-    leaves = jax.tree.leaves((state.agent, state.mixing))
-    finite = [np.isfinite(np.asarray(x)).reshape(x.shape[0], -1).all(axis=1) for x in leaves]
-    return ~np.all(finite, axis=0)
-
-
 def _summary(cfg, members, out, state, compile_seconds, run_seconds, start) -> dict:
     with (out / "eval.csv").open(newline="") as file:
         last = {int(r["member"]): r for r in csv.DictReader(file)}
-    nonfinite, diverged = np.asarray(state.env.nonfinite), _diverged(state)
+    nonfinite = np.asarray(state.env.nonfinite)
+    flagged = np.asarray(jax.jit(jax.vmap(diverged))(state))
     final = [{"member": m.index, "seed": m.seed, "variant": m.variant,
               "step": int(last[m.index]["step"]),
               "return_mean": float(last[m.index]["return_mean"]),
               "return_std": float(last[m.index]["return_std"]),
-              "nonfinite": int(nonfinite[m.index]), "diverged": bool(diverged[m.index])}
+              "nonfinite": int(nonfinite[m.index]), "diverged": bool(flagged[m.index])}
              for m in members]
     per_variant = {}
     for row in final:

@@ -22,7 +22,7 @@ from ctjax import buffer as replay
 from ctjax.agent import Agent
 from ctjax.buffer import Buffer, Transition
 from ctjax.config import Config
-from ctjax.envs import Env, EnvState, StepOutput, make_env
+from ctjax.envs import Env, EnvState, StepOutput, all_finite, make_env
 from ctjax.evaluate import make_evaluate
 from ctjax.members import MemberParams
 from ctjax.sac import make_sac
@@ -134,6 +134,11 @@ def make_trainer(cfg: Config, env: Env | None = None) -> Trainer:
     return Trainer(init=init, warmup=warmup, learn=learn, policy_delay=agent.policy_delay)
 
 
+def diverged(state: TrainState) -> jax.Array:
+    """Whether any parameter of the agent or the discriminator is non-finite (one member)."""
+    return ~all_finite(state.agent, state.mixing)
+
+
 def _episode_metrics(out: StepOutput) -> dict:
     return {"episodes": out.ended.astype(jnp.int32), "return_sum": out.episode_return}
 
@@ -146,8 +151,7 @@ def _summarise(metrics: dict, state: TrainState) -> dict:
     summary["train_return"] = jnp.where(
         episodes > 0, metrics["return_sum"].sum() / jnp.maximum(episodes, 1), jnp.nan)
     summary["nonfinite"] = state.env.nonfinite
-    summary["diverged"] = ~jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in
-                                              jax.tree.leaves((state.agent, state.mixing))]))
+    summary["diverged"] = diverged(state)
     summary["step"] = state.step
     return summary
 

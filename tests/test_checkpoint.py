@@ -15,7 +15,7 @@ import pytest
 
 from ctjax import checkpoint, config, run
 from ctjax.members import expand, member_params
-from ctjax.train import compile_members, make_trainer
+from ctjax.train import compile_members, diverged, make_trainer
 from tests.conftest import toy_env
 
 pytestmark = pytest.mark.xdist_group("hopper_run")  # one worker builds the shared run once
@@ -186,7 +186,7 @@ def test_a_diverged_member_is_flagged_and_leaves_the_others_alone():
     poisoned_state, poisoned = train(poison=True)
     assert list(np.asarray(poisoned["diverged"])) == [True, False]
     assert list(np.asarray(clean["diverged"])) == [False, False]
-    assert list(run._diverged(poisoned_state)) == [True, False]
+    assert list(np.asarray(jax.vmap(diverged)(poisoned_state))) == [True, False]
     member_1 = lambda tree: jax.tree.map(lambda x: np.asarray(x)[1], tree)
     jax.tree.map(np.testing.assert_array_equal, member_1(poisoned_state.agent),
                  member_1(clean_state.agent))
