@@ -63,6 +63,19 @@ def all_finite(*trees) -> jax.Array:
     return jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in leaves]))
 
 
+def autoreset(reset: Callable[[jax.Array], EnvState],
+              advance: Callable[[EnvState, jax.Array], tuple[EnvState, StepOutput]]):
+    """``step(state, action, key)``: ``advance``, then a fresh reset seeded by ``key`` wherever
+    the episode ended. The non-finite counter carries over the reset."""
+    def step(state: EnvState, action: jax.Array, key: jax.Array) -> tuple[EnvState, StepOutput]:
+        stepped, output = advance(state, action)
+        fresh = reset(key).replace(nonfinite=stepped.nonfinite)
+        next_state = jax.tree.map(lambda new, old: jnp.where(output.ended, new, old),
+                                  fresh, stepped)
+        return next_state, output
+    return step
+
+
 def make_env(name: str, iterations: int | None = None, ls_iterations: int | None = None,
              episode_length: int = 1000) -> Env:
     """Builds the task ``name`` (hopper, walker, ant, cheetah) on the MJX backend."""
@@ -101,21 +114,9 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
                             episode_return=jnp.where(ended, episode_return, 0.0))
         return next_state, output
 
-    def step(state: EnvState, action: jax.Array, key: jax.Array) -> tuple[EnvState, StepOutput]:
-        """One env step; an episode end is followed by a fresh reset seeded by ``key``."""
-        stepped, output = advance(state, action)
-        fresh = reset(key)
-        ended = output.ended
-        choose = lambda new, old: jnp.where(ended, new, old)
-        next_state = EnvState(physics=jax.tree.map(choose, fresh.physics, stepped.physics),
-                              obs=choose(fresh.obs, stepped.obs), t=choose(0, stepped.t),
-                              episode_return=choose(0.0, stepped.episode_return),
-                              nonfinite=stepped.nonfinite)
-        return next_state, output
-
     # Brax's observation_size runs reset eagerly, op by op (half a minute on CPU); a shape
     # trace gives the same number for free.
     obs_size = jax.eval_shape(brax_env.reset, jax.random.PRNGKey(0)).obs.shape[-1]
     return Env(name=name, obs_size=obs_size,
                action_size=brax_env.action_size, episode_length=episode_length,
-               reset=reset, advance=advance, step=step)
+               reset=reset, advance=advance, step=autoreset(reset, advance))

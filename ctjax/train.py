@@ -46,7 +46,6 @@ class Trainer(NamedTuple):
     init: Callable[[MemberParams], TrainState]
     warmup: Callable[[TrainState, MemberParams, int], tuple[TrainState, dict]]
     learn: Callable[[TrainState, MemberParams, int], tuple[TrainState, dict]]
-    policy_delay: int
 
 
 def make_agent(cfg: Config, obs_size: int, action_size: int) -> Agent:
@@ -131,7 +130,7 @@ def make_trainer(cfg: Config, env: Env | None = None) -> Trainer:
         summary["eval_returns"] = evaluate(state.agent, eval_key)
         return state.replace(key=key), summary
 
-    return Trainer(init=init, warmup=warmup, learn=learn, policy_delay=agent.policy_delay)
+    return Trainer(init=init, warmup=warmup, learn=learn)
 
 
 def diverged(state: TrainState) -> jax.Array:

@@ -9,7 +9,7 @@ import jax
 import jax.numpy as jnp
 import pytest
 
-from ctjax.envs import Env, EnvState, StepOutput
+from ctjax.envs import Env, EnvState, StepOutput, autoreset
 
 # Tests that build the same program (same env, shapes and settings; seeds are data) share its
 # compiled form across tests and xdist workers instead of compiling MJX again.
@@ -45,13 +45,9 @@ def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7) ->
                          episode_return=jnp.where(terminated | truncated, returned, 0.0))
         return new, out
 
-    def step(state, action, key):
-        new, out = advance(state, action)
-        fresh = reset(key)
-        return jax.tree.map(lambda a, b: jnp.where(out.ended, a, b), fresh, new), out
-
     return Env(name="toy", obs_size=obs_size, action_size=action_size,
-               episode_length=episode_length, reset=reset, advance=advance, step=step)
+               episode_length=episode_length, reset=reset, advance=advance,
+               step=autoreset(reset, advance))
 
 
 @pytest.fixture(scope="session")
