@@ -27,8 +27,10 @@ def _pack(state: Any) -> dict[str, Any]:
 
 
 def _unpack(packed: dict[str, Any], like: Any) -> Any:
+    """Inverse of :func:`_pack`; ``like``'s leaves give the shapes and the sharding."""
     leaves, treedef = jax.tree.flatten(like)
-    return treedef.unflatten([packed[str(i)] if leaf.size else jnp.zeros(leaf.shape, leaf.dtype)
+    empty = lambda leaf: jax.device_put(jnp.zeros(leaf.shape, leaf.dtype), leaf.sharding)
+    return treedef.unflatten([packed[str(i)] if leaf.size else empty(leaf)
                               for i, leaf in enumerate(leaves)])
 
 
@@ -60,7 +62,9 @@ def latest(run_dir: Path) -> int | None:
 
 
 def restore(run_dir: Path, like: Any, expected: dict) -> tuple[Any, dict]:
-    """Restores the newest complete checkpoint shaped like ``like``; one-line errors otherwise."""
+    """Restores the newest complete checkpoint shaped and sharded like ``like`` (leaves of
+    ``jax.ShapeDtypeStruct`` with a sharding); orbax reshards, so the device count may differ
+    from the saving run's. One-line errors otherwise."""
     step = latest(run_dir)
     if step is None:
         raise ConfigError(f"resume={str(run_dir)!r} has no complete checkpoint under "

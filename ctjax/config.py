@@ -94,6 +94,7 @@ class Config:
     seed: int = 0
     seeds: int = 1
     steps: int = 200_000
+    devices: int = 0  # devices the members are sharded over; 0: all (ctjax.devices)
     out: str | None = None  # none: runs/<env>-<algo>-<time>, resolved by parse()
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
@@ -240,6 +241,7 @@ def validate(cfg: Config) -> None:
         value = getattr(cfg.physics, key.split(".")[1])
         _require(value is None or value >= 1, f"{key}={value} must be at least 1 (or none)")
     _require(cfg.seed >= 0, f"seed={cfg.seed} must be non-negative")
+    _require(cfg.devices >= 0, f"devices={cfg.devices} must be non-negative (0: all)")
     _require(0 <= cfg.train.gamma < 1, f"train.gamma={cfg.train.gamma} must be in [0, 1)")
     _require(0 < cfg.train.tau <= 1, f"train.tau={cfg.train.tau} must be in (0, 1]")
     _require(0 <= cfg.train.warmup < cfg.steps,

@@ -29,6 +29,7 @@ from tqdm import tqdm
 
 from ctjax import checkpoint
 from ctjax import config as configuration
+from ctjax import devices
 from ctjax.config import Config, ConfigError
 from ctjax.members import expand, member_params
 from ctjax.train import compile_members, diverged, make_trainer
@@ -37,7 +38,7 @@ EVAL_COLUMNS = ["step", "member", "seed", "variant", "return_mean", "return_std"
 TRAIN_COLUMNS = ["step", "member", "seed", "variant", "phase", "episodes", "train_return",
                  "nonfinite", "diverged", "critic_loss", "actor_loss", "q_mean", "alpha",
                  "alpha_loss", "entropy", "beta", "distance", "disc_loss", "eps_mean"]
-RESUMABLE = ("steps",)  # keys that resume= may change
+RESUMABLE = ("steps", "devices")  # keys that resume= may change
 
 
 def schedule(cfg: Config) -> list[tuple[str, int, int]]:
@@ -90,9 +91,14 @@ def resumed_config(run_dir: Path, overrides: list[str]) -> Config:
 
 
 class _Table:
-    """A CSV file written row by row and flushed per chunk; ``rows`` counts the data rows."""
+    """A CSV file written row by row and flushed per chunk; ``rows`` counts the data rows.
+    Processes other than the first of a multi-host run count rows without writing."""
 
-    def __init__(self, path: Path, columns: list[str], keep_rows: int | None = None):
+    def __init__(self, path: Path, columns: list[str], keep_rows: int | None = None,
+                 enabled: bool = True):
+        self.rows, self._file = keep_rows or 0, None
+        if not enabled:
+            return
         kept = []
         if keep_rows is not None:  # resuming: drop the rows written after the checkpoint
             with path.open(newline="") as file:
@@ -104,12 +110,14 @@ class _Table:
         self.rows = len(kept)
 
     def write(self, rows: list[dict]) -> None:
-        self._writer.writerows(rows)
-        self._file.flush()
+        if self._file is not None:
+            self._writer.writerows(rows)
+            self._file.flush()
         self.rows += len(rows)
 
     def close(self) -> None:
-        self._file.close()
+        if self._file is not None:
+            self._file.close()
 
 
 def _scalar(value) -> float | int:
@@ -117,17 +125,15 @@ def _scalar(value) -> float | int:
     return round(value, 6) if isinstance(value, float) else value
 
 
-def _abstract(tree):
-    device = jax.sharding.SingleDeviceSharding(jax.devices()[0])
-    return jax.tree.map(lambda x: jax.ShapeDtypeStruct(x.shape, x.dtype, sharding=device), tree)
-
-
 @functools.lru_cache(maxsize=4)
-def _programs(static: Config):
-    """The trainer, its init and a cache of its compiled chunks for one config; runs in one
-    process that differ only in seed or run directory (a notebook's, a test's) reuse them."""
+def _programs(static: Config, members: int):
+    """The trainer, the member sharding, the init and a cache of the compiled chunks for one
+    config; runs in one process that differ only in seed or run directory (a notebook's, a
+    test's) reuse them."""
+    sharding = devices.member_sharding(members, static.devices)
     trainer = make_trainer(static)
-    return trainer, jax.jit(jax.vmap(trainer.init)), {}
+    init = jax.jit(jax.vmap(trainer.init), in_shardings=sharding, out_shardings=sharding)
+    return trainer, sharding, init, {}
 
 
 def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
@@ -135,44 +141,49 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     """Trains every member of ``cfg`` and writes the run directory; returns the summary, or
     None when ``stop_after`` stopped the run early."""
     members = expand(cfg)
-    params = member_params(members)
-    trainer, init, compiled = _programs(dataclasses.replace(cfg, seed=0, out=""))
+    trainer, sharding, init, compiled = _programs(dataclasses.replace(cfg, seed=0, out=""),
+                                                  len(members))
+    params = devices.place(member_params(members), sharding)
     out = Path(cfg.out)
     shape = jax.eval_shape(jax.vmap(trainer.init), params)
     identity = checkpoint.identity(cfg, len(members), shape)
+    writes = jax.process_index() == 0
 
     if resume:
-        state, meta = checkpoint.restore(out, _abstract(shape), identity)
+        state, meta = checkpoint.restore(out, devices.abstract(shape, sharding), identity)
         start, rows = meta["step"], meta["rows"]
     else:
-        out.mkdir(parents=True, exist_ok=True)
-        with (out / "members.csv").open("w", newline="") as file:
-            writer = csv.writer(file)
-            writer.writerow(["member", "seed", "variant"])
-            writer.writerows([m.index, m.seed, m.variant] for m in members)
+        if writes:
+            out.mkdir(parents=True, exist_ok=True)
+            with (out / "members.csv").open("w", newline="") as file:
+                writer = csv.writer(file)
+                writer.writerow(["member", "seed", "variant"])
+                writer.writerows([m.index, m.seed, m.variant] for m in members)
         state = init(params)
         start, rows = 0, {"eval": None, "train": None}
     flat = configuration.flatten(cfg)
-    print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
-    (out / "config.json").write_text(json.dumps(flat, indent=2) + "\n")
-    eval_log = _Table(out / "eval.csv", EVAL_COLUMNS, rows["eval"])
-    train_log = _Table(out / "train.csv", TRAIN_COLUMNS, rows["train"])
+    if writes:
+        print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
+        (out / "config.json").write_text(json.dumps(flat, indent=2) + "\n")
+    eval_log = _Table(out / "eval.csv", EVAL_COLUMNS, rows["eval"], writes)
+    train_log = _Table(out / "train.csv", TRAIN_COLUMNS, rows["train"], writes)
     who = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in members]
 
     compile_seconds, run_seconds, last_saved = 0.0, 0.0, start
     bar = tqdm(total=len(members) * cfg.steps, initial=len(members) * start,
-               unit="member-step", unit_scale=True, disable=not progress, dynamic_ncols=True)
+               unit="member-step", unit_scale=True, disable=not (progress and writes),
+               dynamic_ncols=True)
     for phase, length, end in schedule(cfg):
         if end <= start:
             continue
         if (phase, length) not in compiled:
             started = time.perf_counter()
-            fn = compile_members(getattr(trainer, phase), length)
+            fn = compile_members(getattr(trainer, phase), length, sharding)
             compiled[phase, length] = fn.lower(state, params).compile()
             compile_seconds += time.perf_counter() - started
         started = time.perf_counter()
         state, metrics = compiled[phase, length](state, params)
-        metrics = jax.device_get(metrics)
+        metrics = devices.fetch(metrics)
         run_seconds += time.perf_counter() - started
         train_log.write([{**w, "phase": phase, **{k: _scalar(v[i]) for k, v in metrics.items()
                                                   if k != "eval_returns"}}
@@ -199,40 +210,42 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     eval_log.close()
     train_log.close()
 
-    summary = _summary(cfg, members, out, state, compile_seconds, run_seconds, start)
+    health = devices.fetch({"nonfinite": state.env.nonfinite,  # gathered by every process
+                            "diverged": jax.jit(jax.vmap(diverged))(state)})
+    if not writes:
+        return None
+    timing = {"compile_s": round(compile_seconds, 2), "run_s": round(run_seconds, 2),
+              "member_steps_per_s": len(members) * (cfg.steps - start) / max(run_seconds, 1e-9),
+              "resumed_at": start, "devices": sharding.mesh.size}
+    summary = _summary(cfg, members, out, health, timing)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(f"ctjax: {len(members)} members x {cfg.steps} steps, compile {compile_seconds:.1f} s, "
           f"{summary['timing']['member_steps_per_s']:.0f} member-steps/s; wrote {out}")
     return summary
 
 
-def _summary(cfg, members, out, state, compile_seconds, run_seconds, start) -> dict:
+def _summary(cfg, members, out, health, timing) -> dict:
     with (out / "eval.csv").open(newline="") as file:
         last = {int(r["member"]): r for r in csv.DictReader(file)}
-    nonfinite = np.asarray(state.env.nonfinite)
-    flagged = np.asarray(jax.jit(jax.vmap(diverged))(state))
     final = [{"member": m.index, "seed": m.seed, "variant": m.variant,
               "step": int(last[m.index]["step"]),
               "return_mean": float(last[m.index]["return_mean"]),
               "return_std": float(last[m.index]["return_std"]),
-              "nonfinite": int(nonfinite[m.index]), "diverged": bool(flagged[m.index])}
+              "nonfinite": int(health["nonfinite"][m.index]),
+              "diverged": bool(health["diverged"][m.index])}
              for m in members]
     per_variant = {}
     for row in final:
         per_variant.setdefault(row["variant"], []).append(row["return_mean"])
     device = jax.devices()[0]
     memory = device.memory_stats() or {}
-    member_steps = len(members) * (cfg.steps - start)
     return {
         "env": cfg.env, "steps": cfg.steps, "members": len(members), "final": final,
         "diverged_members": [row["member"] for row in final if row["diverged"]],
         "variants": {label: {"seeds": len(v), "return_mean": float(np.mean(v)),
                              "return_std": float(np.std(v))} for label, v in per_variant.items()},
-        "timing": {"compile_s": round(compile_seconds, 2), "run_s": round(run_seconds, 2),
-                   "member_steps_per_s": member_steps / max(run_seconds, 1e-9),
-                   "resumed_at": start, "device": device.device_kind,
-                   "platform": device.platform, "jax": jax.__version__,
-                   "peak_device_bytes": memory.get("peak_bytes_in_use")},
+        "timing": {**timing, "device": device.device_kind, "platform": device.platform,
+                   "jax": jax.__version__, "peak_device_bytes": memory.get("peak_bytes_in_use")},
     }
 
 
@@ -246,6 +259,7 @@ def _control(argv: list[str]) -> tuple[dict, list[str]]:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    devices.join_hosts()
     control, rest = _control(argv)
     try:
         stop_after = None

@@ -155,10 +155,15 @@ def _summarise(metrics: dict, state: TrainState) -> dict:
     return summary
 
 
-def compile_members(fn: Callable, length: int | None = None) -> Callable:
-    """``jit(vmap(fn))`` over the leading member axis of (state, params); donates the state."""
+def compile_members(fn: Callable, length: int | None = None,
+                    sharding: jax.sharding.Sharding | None = None) -> Callable:
+    """``jit(vmap(fn))`` over the leading member axis of (state, params); donates the state.
+    With ``sharding`` (see :mod:`ctjax.devices`) every input and output is split by member."""
     body = fn if length is None else partial(fn, length=length)
-    return jax.jit(jax.vmap(body), donate_argnums=0)
+    if sharding is None:
+        return jax.jit(jax.vmap(body), donate_argnums=0)
+    return jax.jit(jax.vmap(body), donate_argnums=0, in_shardings=(sharding, sharding),
+                   out_shardings=sharding)
 
 
 if __name__ == "__main__":

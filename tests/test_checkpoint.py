@@ -13,7 +13,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from ctjax import checkpoint, config, run
+from ctjax import checkpoint, config, devices, run
 from ctjax.members import expand, member_params
 from ctjax.train import compile_members, diverged, make_trainer
 from tests.conftest import toy_env
@@ -30,7 +30,8 @@ def _restored(run_dir, argv):
     trainer = make_trainer(cfg)
     members = expand(cfg)
     shape = jax.eval_shape(jax.vmap(trainer.init), member_params(members))
-    state, meta = checkpoint.restore(run_dir, run._abstract(shape),
+    like = devices.abstract(shape, devices.member_sharding(len(members)))
+    state, meta = checkpoint.restore(run_dir, like,
                                      checkpoint.identity(cfg, len(members), shape))
     return state, meta
 

@@ -1,0 +1,52 @@
+"""Runs the same tiny toy-env runs on 1, 2 and 4 of 4 forced CPU devices and writes what
+``test_devices`` compares. Run as ``python -m tests.multidevice OUT`` with
+``XLA_FLAGS=--xla_force_host_platform_device_count=4`` (the device count is fixed at start-up,
+so this cannot run inside the pytest process)."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import sys
+from pathlib import Path
+
+import jax
+import numpy as np
+
+from ctjax import config, run, train
+from ctjax.members import expand, member_params
+from tests.conftest import TINY, toy_env
+
+run.make_trainer = lambda cfg: train.make_trainer(cfg, env=toy_env())
+
+
+def initial_states_identical(argv: list[str]) -> bool:
+    states = []
+    for count in (1, 4):
+        cfg = config.parse([*argv, f"devices={count}"])
+        members = expand(cfg)
+        _, sharding, init, _ = run._programs(cfg, len(members))
+        state = init(run.devices.place(member_params(members), sharding))
+        assert len(state.buffer.size.sharding.device_set) == count
+        states.append(jax.device_get(state))
+    return all(jax.tree.leaves(jax.tree.map(np.array_equal, *states)))
+
+
+def main(out: Path) -> None:
+    argv = [*TINY, "algo=sac_ct", "seeds=4", "checkpoint.every=40"]
+    report = {"devices": jax.device_count(), "initial_identical": initial_states_identical(argv)}
+    for name, extra in [("one", ["devices=1"]), ("four", ["devices=4"])]:
+        assert run.main([*argv, *extra, f"out={out / name}"]) == 0
+    assert run.main([*argv, "devices=4", "stop_after=80", f"out={out / 'moved'}"]) == 0
+    assert run.main([f"resume={out / 'moved'}", "devices=2"]) == 0
+    errors = io.StringIO()
+    with contextlib.redirect_stderr(errors):
+        report["uneven_exit"] = run.main([*argv, "seeds=3", "devices=4", f"out={out / 'uneven'}"])
+    report["uneven_error"] = errors.getvalue()
+    report["uneven_wrote"] = (out / "uneven").exists()
+    (out / "report.json").write_text(json.dumps(report))
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]))
