@@ -76,9 +76,10 @@ def autoreset(reset: Callable[[jax.Array], EnvState],
     return step
 
 
-def make_env(name: str, iterations: int | None = None, ls_iterations: int | None = None,
-             episode_length: int = 1000) -> Env:
-    """Builds the task ``name`` (hopper, walker, ant, cheetah) on the MJX backend."""
+def brax_environment(name: str, iterations: int | None = None,
+                     ls_iterations: int | None = None):
+    """Brax's own env for ``name`` on the MJX backend, with the solver settings applied (the
+    benchmark hands it to Brax's trainer too)."""
     from brax import envs as brax_envs
 
     default_iterations, default_ls = SOLVER_DEFAULTS[name]
@@ -87,6 +88,13 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
         "opt.iterations": iterations or default_iterations,
         "opt.ls_iterations": ls_iterations or default_ls,
     })
+    return brax_env
+
+
+def make_env(name: str, iterations: int | None = None, ls_iterations: int | None = None,
+             episode_length: int = 1000) -> Env:
+    """Builds the task ``name`` (hopper, walker, ant, cheetah) on the MJX backend."""
+    brax_env = brax_environment(name, iterations, ls_iterations)
 
     def reset(key: jax.Array) -> EnvState:
         physics = brax_env.reset(key)

@@ -47,6 +47,11 @@ def variants(cfg: Config) -> list[tuple[str, str, CTConfig]]:
     return out
 
 
+def uses_mixing(cfg: Config) -> bool:
+    """Whether any member of ``cfg`` trains with continuous transitions."""
+    return any(ALGOS[algo][1] for _, algo, _ in variants(cfg))
+
+
 def expand(cfg: Config) -> list[Member]:
     members = []
     for label, algo, ct in variants(cfg):

@@ -21,6 +21,7 @@ import functools
 import json
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import jax
@@ -136,6 +137,17 @@ def _programs(static: Config, members: int):
     return trainer, sharding, init, {}
 
 
+def compile_programs(trainer, keys, state, params, sharding) -> dict:
+    """Compiles ``{(phase, length): executable}`` for every key. Tracing holds the GIL, so the
+    programs are lowered one after another, but XLA compiles each in its own thread while the
+    next is being lowered."""
+    with ThreadPoolExecutor(max_workers=max(len(keys), 1)) as pool:
+        futures = {key: pool.submit(compile_members(getattr(trainer, key[0]), key[1], sharding)
+                                    .lower(state, params).compile)
+                   for key in sorted(keys, key=str)}
+        return {key: future.result() for key, future in futures.items()}
+
+
 def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
         resume: bool = False) -> dict | None:
     """Trains every member of ``cfg`` and writes the run directory; returns the summary, or
@@ -169,20 +181,22 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     train_log = _Table(out / "train.csv", TRAIN_COLUMNS, rows["train"], writes)
     who = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in members]
 
-    compile_seconds, run_seconds, last_saved = 0.0, 0.0, start
+    needed = {(phase, length) for phase, length, end in schedule(cfg) if end > start}
+    needed |= {("evaluate", None)} if any(phase == "learn" for phase, _ in needed) else set()
+    started = time.perf_counter()
+    compiled.update(compile_programs(trainer, needed - compiled.keys(), state, params, sharding))
+    compile_seconds, run_seconds, last_saved = time.perf_counter() - started, 0.0, start
     bar = tqdm(total=len(members) * cfg.steps, initial=len(members) * start,
                unit="member-step", unit_scale=True, disable=not (progress and writes),
                dynamic_ncols=True)
     for phase, length, end in schedule(cfg):
         if end <= start:
             continue
-        if (phase, length) not in compiled:
-            started = time.perf_counter()
-            fn = compile_members(getattr(trainer, phase), length, sharding)
-            compiled[phase, length] = fn.lower(state, params).compile()
-            compile_seconds += time.perf_counter() - started
         started = time.perf_counter()
         state, metrics = compiled[phase, length](state, params)
+        if phase == "learn":
+            state, evaluation = compiled["evaluate", None](state, params)
+            metrics = {**metrics, **evaluation}
         metrics = devices.fetch(metrics)
         run_seconds += time.perf_counter() - started
         train_log.write([{**w, "phase": phase, **{k: _scalar(v[i]) for k, v in metrics.items()
@@ -257,9 +271,17 @@ def _control(argv: list[str]) -> tuple[dict, list[str]]:
     return control, rest
 
 
+def use_compilation_cache(directory: Path = Path.home() / ".cache" / "ctjax" / "xla") -> None:
+    """Keeps compiled programs on disk, so that a run of the same shapes (another seed, a
+    resume) skips most of its compile; JAX's own ``JAX_COMPILATION_CACHE_DIR`` wins."""
+    if not jax.config.jax_compilation_cache_dir:
+        jax.config.update("jax_compilation_cache_dir", str(directory))
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     devices.join_hosts()
+    use_compilation_cache()
     control, rest = _control(argv)
     try:
         stop_after = None

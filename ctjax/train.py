@@ -6,7 +6,10 @@ run directory) lives in :mod:`ctjax.run`.
 
 Structure instead of conditionals (DESIGN §2): the warm-up of random actions is its own scan,
 and the policy delay is an inner scan of ``policy_delay`` critic steps followed by one actor
-step. Evaluation runs at the end of every learning chunk, inside the same compiled program.
+step. Evaluation is a third program, run by the host after every learning chunk: kept apart, the
+three programs compile side by side (:mod:`ctjax.run`) and the evaluation is compiled once for
+every chunk length. When no member uses continuous transitions, the discriminator and the
+temperature are left out of the program altogether.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from ctjax.buffer import Buffer, Transition
 from ctjax.config import Config
 from ctjax.envs import Env, EnvState, StepOutput, all_finite, make_env
 from ctjax.evaluate import make_evaluate
-from ctjax.members import MemberParams
+from ctjax.members import MemberParams, uses_mixing
 from ctjax.sac import make_sac
 from ctjax.td3 import make_td3
 from ctjax.transitions import Mixer, MixingState, make_mixer
@@ -46,6 +49,7 @@ class Trainer(NamedTuple):
     init: Callable[[MemberParams], TrainState]
     warmup: Callable[[TrainState, MemberParams, int], tuple[TrainState, dict]]
     learn: Callable[[TrainState, MemberParams, int], tuple[TrainState, dict]]
+    evaluate: Callable[[TrainState, MemberParams], tuple[TrainState, dict]]
 
 
 def make_agent(cfg: Config, obs_size: int, action_size: int) -> Agent:
@@ -66,9 +70,10 @@ def make_trainer(cfg: Config, env: Env | None = None) -> Trainer:
     hidden = (cfg.train.hidden_size,) * cfg.train.hidden_layers
     mixer: Mixer = make_mixer(env.obs_size, env.action_size, hidden, cfg.ct.disc_lr,
                               cfg.ct.beta_lr, cfg.ct.beta_min)
-    evaluate = make_evaluate(env, agent.act, cfg.eval.episodes)
+    run_episodes = make_evaluate(env, agent.act, cfg.eval.episodes)
     capacity = min(cfg.train.buffer_size, cfg.steps)
     batch_size = cfg.train.batch_size
+    mixing_used = uses_mixing(cfg)
 
     def init(params: MemberParams) -> TrainState:
         agent_key, mixing_key, env_key, run_key = jax.random.split(
@@ -99,8 +104,10 @@ def make_trainer(cfg: Config, env: Env | None = None) -> Trainer:
         state, episode_metrics = interact(state.replace(key=key), action, reset_key)
         first, second, first_ended = replay.sample_pairs(
             state.buffer, sample_key, batch_size, params.mixing.random_pairs)
-        mixing, batch, mix_metrics = mixer.update(state.mixing, first, second, first_ended,
-                                                  params.mixing, mix_key)
+        mixing, batch, mix_metrics = state.mixing, first, {}
+        if mixing_used:  # static: a program of plain SAC/TD3 members has no discriminator
+            mixing, batch, mix_metrics = mixer.update(state.mixing, first, second, first_ended,
+                                                      params.mixing, mix_key)
         agent_state, critic_metrics = agent.update_critic(state.agent, batch, critic_key)
         state = state.replace(agent=agent_state, mixing=mixing)
         return state, (batch, {**episode_metrics, **mix_metrics, **critic_metrics})
@@ -122,15 +129,18 @@ def make_trainer(cfg: Config, env: Env | None = None) -> Trainer:
         return state, _summarise(metrics, state)
 
     def learn(state: TrainState, params: MemberParams, length: int):
-        """``length`` env steps of learning (a multiple of the policy delay), then evaluation."""
+        """``length`` env steps of learning (a multiple of the policy delay)."""
         state, metrics = jax.lax.scan(partial(learn_step, params), state,
                                       length=length // agent.policy_delay)
-        key, eval_key = jax.random.split(state.key)
-        summary = _summarise(metrics, state)
-        summary["eval_returns"] = evaluate(state.agent, eval_key)
-        return state.replace(key=key), summary
+        return state, _summarise(metrics, state)
 
-    return Trainer(init=init, warmup=warmup, learn=learn)
+    def evaluate(state: TrainState, params: MemberParams):
+        """``eval.episodes`` deterministic episodes of the current policy: [episodes] returns."""
+        del params
+        key, eval_key = jax.random.split(state.key)
+        return state.replace(key=key), {"eval_returns": run_episodes(state.agent, eval_key)}
+
+    return Trainer(init=init, warmup=warmup, learn=learn, evaluate=evaluate)
 
 
 def diverged(state: TrainState) -> jax.Array:

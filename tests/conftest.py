@@ -11,6 +11,11 @@ import pytest
 
 from ctjax.envs import Env, EnvState, StepOutput, autoreset
 
+# Tests run few steps, so XLA's CPU backend need not optimise much: a quarter less compile time.
+# Set before any backend starts; subprocesses of the tests inherit it.
+os.environ["XLA_FLAGS"] = " ".join(filter(None, [os.environ.get("XLA_FLAGS"),
+                                                 "--xla_backend_optimization_level=0"]))
+
 # Tests that build the same program (same env, shapes and settings; seeds are data) share its
 # compiled form across tests and xdist workers instead of compiling MJX again.
 CACHE = os.path.join(tempfile.gettempdir(), "ctjax-test-compilation-cache")

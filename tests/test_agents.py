@@ -120,3 +120,25 @@ def test_td3_updates_the_actor_every_second_step():
 
 def test_sac_updates_the_actor_every_step():
     assert _adam_counts("sac_ct", 6) == (6, 6)
+
+
+def _learned(argv: list[str]):
+    cfg = config.parse([*argv, "steps=24", "train.warmup=12", "train.batch_size=8",
+                        "train.hidden_size=8", "eval.every=12", "eval.episodes=1", "out=unused"])
+    trainer = make_trainer(cfg, env=toy_env())
+    params = member_params(expand(cfg))
+    state = jax.jit(jax.vmap(trainer.init))(params)
+    state, _ = compile_members(trainer.warmup, 12)(state, params)
+    return compile_members(trainer.learn, 12)(state, params)
+
+
+def test_a_program_without_ct_members_leaves_out_the_discriminator_and_learns_the_same():
+    plain_state, plain = _learned(["algo=sac"])
+    mixed_state, mixed = _learned(["sweep.algo=[sac,sac_ct]"])
+    assert "disc_loss" not in plain and "disc_loss" in mixed
+    assert float(mixed["eps_mean"][1]) > 0 and float(mixed["eps_mean"][0]) == 0
+    first_member = lambda tree: jax.tree.map(lambda x: np.asarray(x)[:1], tree)
+    jax.tree.map(lambda a, b: np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-6),
+                 plain_state.agent, first_member(mixed_state.agent))
+    # the discriminator of a program without c.t. members is never trained
+    jax.tree.map(np.testing.assert_array_equal, plain_state.mixing.disc_opt[0].count, 0)

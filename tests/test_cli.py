@@ -46,7 +46,8 @@ def test_tiny_run_writes_config_logs_and_summary(env, algo, tiny_args, tmp_path,
     assert [r["phase"] for r in train] == ["warmup"] * 2 + ["learn"] * 4
     learn = train[2:]
     assert all(float(r["critic_loss"]) >= 0 for r in learn)
-    assert all(r["beta"] != "" and r["distance"] != "" for r in learn)
+    with_ct = algo.endswith("_ct")  # a program without c.t. members has no discriminator
+    assert all((r["beta"] != "" and r["distance"] != "") == with_ct for r in learn)
     assert all(r["nonfinite"] == "0" and r["diverged"] == "False" for r in train)
     assert all((r["alpha"] != "") == algo.startswith("sac") for r in learn)
 

@@ -26,8 +26,8 @@ def _numbers(rows, columns):
 @pytest.fixture(scope="module")
 def sharded_runs(tmp_path_factory):
     out = tmp_path_factory.mktemp("multidevice")
-    env = {**os.environ, "XLA_FLAGS": "--xla_force_host_platform_device_count=4",
-           "JAX_PLATFORMS": "cpu"}
+    flags = f"{os.environ.get('XLA_FLAGS', '')} --xla_force_host_platform_device_count=4"
+    env = {**os.environ, "XLA_FLAGS": flags.strip(), "JAX_PLATFORMS": "cpu"}
     subprocess.run([sys.executable, "-m", "tests.multidevice", str(out)], env=env, check=True,
                    cwd=os.path.dirname(os.path.dirname(__file__)), timeout=600)
     return out, json.loads((out / "report.json").read_text())

@@ -1,6 +1,9 @@
 """Whole-program behaviour on MJX hopper: member independence and learning."""
 
 import csv
+import os
+import subprocess
+import sys
 
 import pytest
 
@@ -34,7 +37,11 @@ def test_sac_and_sac_ct_beat_the_random_policy_on_hopper(tmp_path):
     argv = ["env=hopper", "sweep.algo=[sac,sac_ct]", "seeds=1", "steps=4000",
             "train.warmup=1000", "eval.every=1500", "train.batch_size=128",
             "train.hidden_size=64", "eval.episodes=4", f"out={tmp_path / 'learn'}"]
-    assert run.main(argv) == 0
+    # 4000 steps run long enough that XLA's optimised code pays for its longer compile: the
+    # CLI in a process without conftest's XLA_FLAGS
+    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
+    subprocess.run([sys.executable, "-m", "ctjax.train", *argv], env=env, check=True,
+                   capture_output=True, timeout=600)
     train = _rows(tmp_path / "learn" / "train.csv")
     random_return = sum(float(r["train_return"]) for r in train if r["phase"] == "warmup") / 2
     final = [r for r in _rows(tmp_path / "learn" / "eval.csv") if r["step"] == "4000"]

@@ -1,0 +1,58 @@
+"""Member-steps/s against the member count, one line per ``throughput-*.json`` of a results
+directory (learning only, solid; with the run's evaluation schedule, dashed), with Brax's SAC
+as a point when ``brax-sac-*.json`` is there. Writes ``throughput.png`` into the directory.
+
+    python experiments/plot_bench.py experiments/results/bench [--out FILE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("results", type=Path)
+    parser.add_argument("--out", type=Path, default=None)
+    args = parser.parse_args()
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(figsize=(6.5, 4.2))
+    card = ""
+    for path in sorted(args.results.glob("throughput-*.json")):
+        data = json.loads(path.read_text())
+        rows = sorted(data["rows"], key=lambda r: r["members"])
+        if len({r["env"] for r in rows}) > 1 or len(rows) < 2:
+            continue
+        card = f'{data["card"]}, commit {data["commit"]}, {data["date"][:10]}'
+        members = [r["members"] for r in rows]
+        label = f'{rows[0]["env"]} {rows[0]["algo"]}'
+        line, = axes.plot(members, [r["member_steps_per_s_learning"] for r in rows], "o-",
+                          label=f"{label} (learning)")
+        axes.plot(members, [r["member_steps_per_s"] for r in rows], "--",
+                  color=line.get_color(), label=f"{label} (with evaluation every 5000)")
+    for path in sorted(args.results.glob("brax-sac-*.json")):
+        row = json.loads(path.read_text())["rows"][-1]
+        axes.plot([1], [row["env_steps_per_s"]], "kx", markersize=9,
+                  label=f'Brax SAC, {row["env"]}, num_envs=1')
+    axes.set_xscale("log", base=2)
+    axes.set_yscale("log")
+    axes.set_xlabel("members in one program")
+    axes.set_ylabel("member-steps/s")
+    axes.set_title(card, fontsize=9)
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend(fontsize=8)
+    figure.tight_layout()
+    out = args.out or args.results / "throughput.png"
+    figure.savefig(out, dpi=130)
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
