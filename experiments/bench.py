@@ -57,7 +57,8 @@ class Results:
         out.mkdir(parents=True, exist_ok=True)
         self.path = out / f"{name}.json"
         self.data = {**provenance(), "part": name,
-                     "args": {k: v for k, v in vars(args).items() if k != "func"}, "rows": []}
+                     "args": {k: str(v) if isinstance(v, Path) else v
+                              for k, v in vars(args).items()}, "rows": []}
 
     def add(self, row: dict) -> None:
         self.data["rows"].append(row)
@@ -83,9 +84,14 @@ def _bytes(tree) -> int:
     return int(sum(x.size * x.dtype.itemsize for x in jax.tree.leaves(tree)))
 
 
-def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None) -> dict:
+def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None,
+            full_eval: bool = False) -> dict:
     """Compiles the run's programs for ``cfg`` as ``ctjax.run`` does, runs the warm-up, one
-    learning chunk of ``chunk`` steps and one evaluation, and times each."""
+    learning chunk of ``chunk`` steps and one evaluation, and times each.
+
+    The evaluation of a fresh policy ends early (hopper falls within ~20 steps); with
+    ``full_eval`` an evaluation whose episodes never terminate is timed too: the cost of
+    evaluating a policy that survives the whole time limit."""
     members = expand(cfg)
     started = time.perf_counter()
     trainer = trainer or train.make_trainer(cfg)
@@ -102,7 +108,15 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     (state, metrics), learn_s = _timed(programs["learn", chunk], state, params)
     (state, evaluation), eval_s = _timed(programs["evaluate", None], state, params)
     m = len(members)
-    per_eval = cfg.eval.every / chunk * learn_s + eval_s  # one eval.every span of the run
+    early_eval = cfg.eval.every / chunk * learn_s + eval_s  # one eval.every span of the run
+    full = {}
+    if full_eval:
+        env = envs.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
+        program = train.compile_members(train.make_trainer(cfg, _never_ending(env)).evaluate,
+                                        sharding=sharding).lower(state, params).compile()
+        (state, _), full["eval_full_length_s"] = _timed(program, state, params)
+        per_eval = cfg.eval.every / chunk * learn_s + full["eval_full_length_s"]
+        full["member_steps_per_s_full_eval"] = round(m * cfg.eval.every / per_eval, 1)
     temp = {f"{phase}_temp_bytes": int(programs[phase, length].memory_analysis().temp_size_in_bytes)
             for phase, length in keys}
     stats = jax.devices()[0].memory_stats() or {}
@@ -116,7 +130,8 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
         "learn_ms_per_step": round(1e3 * learn_s / chunk, 3),
         "eval_s": round(eval_s, 3),
         "member_steps_per_s_learning": round(m * chunk / learn_s, 1),
-        "member_steps_per_s": round(m * cfg.eval.every / per_eval, 1),
+        "member_steps_per_s_early_eval": round(m * cfg.eval.every / early_eval, 1),
+        **full,
         "state_bytes_per_member": _bytes(state) // m,
         **temp,
         "peak_bytes_in_use": stats.get("peak_bytes_in_use"),
@@ -133,12 +148,14 @@ def _cfg(args, env: str, algo: str, members: int, *extra: str) -> config.Config:
 
 def throughput(args) -> None:
     results = Results(args.out, args.name or f"throughput-{args.env}-{args.algo}", args)
+    full_eval = {int(m) for m in args.full_eval.split(",") if m}
     for env in args.env.split(","):
         for members in [int(m) for m in args.members.split(",")]:
             if not _within(args.deadline):
                 print(f"deadline reached; skipped {env} x {members}")
                 continue
-            results.add(measure(_cfg(args, env, args.algo, members), args.chunk))
+            results.add(measure(_cfg(args, env, args.algo, members), args.chunk,
+                                full_eval=members in full_eval))
 
 
 def stages(args) -> None:
@@ -181,6 +198,15 @@ def _frozen_env(env: envs.Env) -> envs.Env:
                               finite=jnp.array(True), episode_return=jnp.zeros(()))
         return state, out
     return env._replace(step=step)
+
+
+def _never_ending(env: envs.Env) -> envs.Env:
+    """An env whose episodes end only at the time limit (nothing terminates)."""
+    def advance(state, action):
+        state, out = env.advance(state, action)
+        return state, out.replace(terminated=jnp.array(False),
+                                  truncated=state.t >= env.episode_length)
+    return env._replace(advance=advance)
 
 
 def _idle_agent(make_agent):
@@ -301,6 +327,8 @@ def main() -> None:
     parser.add_argument("--warmup", type=int, default=1000)
     parser.add_argument("--chunk", type=int, default=1000, help="env steps of learning timed")
     parser.add_argument("--devices", type=int, default=0)
+    parser.add_argument("--full-eval", default="16", help="member counts at which a "
+                        "full-length evaluation is timed too")
     parser.add_argument("--settings", default="1x4,2x6,xml")
     parser.add_argument("--envs", type=int, default=256)
     parser.add_argument("--rollout", type=int, default=1000)
