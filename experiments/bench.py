@@ -249,6 +249,9 @@ def brax_sac(args) -> None:
     """Brax's own SAC on the same env and solver: num_envs=1, batch 256, one update per step."""
     from brax.training.agents.sac import train as brax_train
 
+    if not _within(args.deadline):
+        print("deadline reached; skipped Brax SAC")
+        return
     if not hasattr(jax, "device_put_replicated"):  # removed in JAX 0.11; Brax still calls it
         jax.device_put_replicated = lambda tree, devs: jax.tree.map(
             lambda x: jnp.stack([x] * len(devs)), tree)
