@@ -19,6 +19,7 @@ import csv
 import dataclasses
 import functools
 import json
+import os
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -128,23 +129,25 @@ def _scalar(value) -> float | int:
 
 @functools.lru_cache(maxsize=4)
 def _programs(static: Config, members: int):
-    """The trainer, the member sharding, the init and a cache of the compiled chunks for one
-    config; runs in one process that differ only in seed or run directory (a notebook's, a
-    test's) reuse them."""
-    sharding = devices.member_sharding(members, static.devices)
-    trainer = make_trainer(static)
-    init = jax.jit(jax.vmap(trainer.init), in_shardings=sharding, out_shardings=sharding)
-    return trainer, sharding, init, {}
+    """The trainer, the member sharding and a cache of its compiled programs for one config;
+    runs in one process that differ only in seed or run directory (a notebook's, a test's)
+    reuse them."""
+    return make_trainer(static), devices.member_sharding(members, static.devices), {}
 
 
-def compile_programs(trainer, keys, state, params, sharding) -> dict:
-    """Compiles ``{(phase, length): executable}`` for every key. Tracing holds the GIL, so the
-    programs are lowered one after another, but XLA compiles each in its own thread while the
-    next is being lowered."""
-    with ThreadPoolExecutor(max_workers=max(len(keys), 1)) as pool:
-        futures = {key: pool.submit(compile_members(getattr(trainer, key[0]), key[1], sharding)
-                                    .lower(state, params).compile)
-                   for key in sorted(keys, key=str)}
+def compile_programs(trainer, keys, like, params, sharding) -> dict:
+    """Compiles ``{(phase, length): executable}`` for every key: ``("init", None)`` maps member
+    params to the initial state, the other phases take ``(state, params)`` with ``like``'s
+    shapes. Tracing holds the GIL, so the programs are lowered one after another, but XLA
+    compiles each in its own thread while the next is being lowered."""
+    def lowered(phase, length):
+        if phase == "init":
+            return jax.jit(jax.vmap(trainer.init), in_shardings=sharding,
+                           out_shardings=sharding).lower(params)
+        return compile_members(getattr(trainer, phase), length, sharding).lower(like, params)
+
+    with ThreadPoolExecutor(max_workers=max(min(len(keys), os.cpu_count() or 1), 1)) as pool:
+        futures = {key: pool.submit(lowered(*key).compile) for key in sorted(keys, key=str)}
         return {key: future.result() for key, future in futures.items()}
 
 
@@ -153,39 +156,44 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     """Trains every member of ``cfg`` and writes the run directory; returns the summary, or
     None when ``stop_after`` stopped the run early."""
     members = expand(cfg)
-    trainer, sharding, init, compiled = _programs(dataclasses.replace(cfg, seed=0, out=""),
-                                                  len(members))
+    trainer, sharding, compiled = _programs(dataclasses.replace(cfg, seed=0, out=""),
+                                            len(members))
     params = devices.place(member_params(members), sharding)
     out = Path(cfg.out)
-    shape = jax.eval_shape(jax.vmap(trainer.init), params)
-    identity = checkpoint.identity(cfg, len(members), shape)
+    like = devices.abstract(jax.eval_shape(jax.vmap(trainer.init), params), sharding)
+    identity = checkpoint.identity(cfg, len(members), like)
     writes = jax.process_index() == 0
-
     if resume:
-        state, meta = checkpoint.restore(out, devices.abstract(shape, sharding), identity)
+        state, meta = checkpoint.restore(out, like, identity)
         start, rows = meta["step"], meta["rows"]
     else:
+        start, rows = 0, {"eval": None, "train": None}
+
+    flat = configuration.flatten(cfg)
+    if writes:
+        print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
+    needed = {(phase, length) for phase, length, end in schedule(cfg) if end > start}
+    needed |= {("evaluate", None)} if any(phase == "learn" for phase, _ in needed) else set()
+    needed |= set() if resume else {("init", None)}
+    started = time.perf_counter()
+    compiled.update(compile_programs(trainer, needed - compiled.keys(), like, params, sharding))
+    compile_seconds = time.perf_counter() - started
+
+    if not resume:
         if writes:
             out.mkdir(parents=True, exist_ok=True)
             with (out / "members.csv").open("w", newline="") as file:
                 writer = csv.writer(file)
                 writer.writerow(["member", "seed", "variant"])
                 writer.writerows([m.index, m.seed, m.variant] for m in members)
-        state = init(params)
-        start, rows = 0, {"eval": None, "train": None}
-    flat = configuration.flatten(cfg)
+        state = compiled["init", None](params)
     if writes:
-        print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
         (out / "config.json").write_text(json.dumps(flat, indent=2) + "\n")
     eval_log = _Table(out / "eval.csv", EVAL_COLUMNS, rows["eval"], writes)
     train_log = _Table(out / "train.csv", TRAIN_COLUMNS, rows["train"], writes)
     who = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in members]
 
-    needed = {(phase, length) for phase, length, end in schedule(cfg) if end > start}
-    needed |= {("evaluate", None)} if any(phase == "learn" for phase, _ in needed) else set()
-    started = time.perf_counter()
-    compiled.update(compile_programs(trainer, needed - compiled.keys(), state, params, sharding))
-    compile_seconds, run_seconds, last_saved = time.perf_counter() - started, 0.0, start
+    run_seconds, last_saved = 0.0, start
     bar = tqdm(total=len(members) * cfg.steps, initial=len(members) * start,
                unit="member-step", unit_scale=True, disable=not (progress and writes),
                dynamic_ncols=True)

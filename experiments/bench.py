@@ -97,13 +97,13 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     trainer = trainer or train.make_trainer(cfg)
     sharding = devices.member_sharding(len(members), cfg.devices)
     params = devices.place(member_params(members), sharding)
-    init = jax.jit(jax.vmap(trainer.init), in_shardings=sharding, out_shardings=sharding)
-    state, init_s = _timed(init, params)  # compile and run of the init program
+    like = devices.abstract(jax.eval_shape(jax.vmap(trainer.init), params), sharding)
     build_s = time.perf_counter() - started
-    keys = {("warmup", cfg.train.warmup), ("learn", chunk), ("evaluate", None)}
+    keys = {("init", None), ("warmup", cfg.train.warmup), ("learn", chunk), ("evaluate", None)}
     started = time.perf_counter()
-    programs = run.compile_programs(trainer, keys, state, params, sharding)
+    programs = run.compile_programs(trainer, keys, like, params, sharding)
     compile_s = time.perf_counter() - started
+    state, init_s = _timed(programs["init", None], params)
     (state, _), warmup_s = _timed(programs["warmup", cfg.train.warmup], state, params)
     (state, metrics), learn_s = _timed(programs["learn", chunk], state, params)
     (state, evaluation), eval_s = _timed(programs["evaluate", None], state, params)
@@ -118,13 +118,13 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
         per_eval = cfg.eval.every / chunk * learn_s + full["eval_full_length_s"]
         full["member_steps_per_s_full_eval"] = round(m * cfg.eval.every / per_eval, 1)
     temp = {f"{phase}_temp_bytes": int(programs[phase, length].memory_analysis().temp_size_in_bytes)
-            for phase, length in keys}
+            for phase, length in keys if phase != "init"}
     stats = jax.devices()[0].memory_stats() or {}
     return {
         "env": cfg.env, "algo": cfg.algo, "members": m, "devices": sharding.mesh.size,
         "chunk": chunk, "eval_every": cfg.eval.every, "eval_episodes": cfg.eval.episodes,
         "solver": [cfg.physics.iterations, cfg.physics.ls_iterations],
-        "build_and_init_s": round(build_s, 2), "init_s": round(init_s, 2),
+        "build_s": round(build_s, 2), "init_s": round(init_s, 3),
         "compile_s": round(compile_s, 2),
         "warmup_member_steps_per_s": round(m * cfg.train.warmup / warmup_s, 1),
         "learn_ms_per_step": round(1e3 * learn_s / chunk, 3),

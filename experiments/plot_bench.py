@@ -1,5 +1,5 @@
-"""Member-steps/s against the member count, one line per ``throughput-*.json`` of a results
-directory (learning only), the rows that timed a full-length evaluation as squares (learning
+"""Member-steps/s against the member count, one line per env and algo over the
+``throughput-*.json`` files of a results directory (learning only), the rows that timed a full-length evaluation as squares (learning
 with a 10-episode, 1000-step evaluation every 5000 steps), and Brax's SAC as a cross when
 ``brax-sac-*.json`` is there. Writes ``throughput.png`` into the directory.
 
@@ -25,15 +25,18 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     figure, axes = plt.subplots(figsize=(6.5, 4.2))
-    card = ""
+    curves, cards = {}, set()
     for path in sorted(args.results.glob("throughput-*.json")):
         data = json.loads(path.read_text())
-        rows = sorted(data["rows"], key=lambda r: r["members"])
-        if len({r["env"] for r in rows}) > 1 or len(rows) < 2:
+        cards.add(f'{data["card"]}, commit {data["commit"]}, {data["date"][:10]}')
+        for row in data["rows"]:
+            curves.setdefault((row["env"], row["algo"]), []).append(row)
+    for (env, algo), rows in sorted(curves.items()):
+        rows = sorted(rows, key=lambda r: r["members"])
+        if len(rows) < 2:
             continue
-        card = f'{data["card"]}, commit {data["commit"]}, {data["date"][:10]}'
         members = [r["members"] for r in rows]
-        label = f'{rows[0]["env"]} {rows[0]["algo"]}'
+        label = f"{env} {algo}"
         line, = axes.plot(members, [r["member_steps_per_s_learning"] for r in rows], "o-",
                           label=f"{label} (learning)")
         full = [r for r in rows if "member_steps_per_s_full_eval" in r]
@@ -43,11 +46,12 @@ def main() -> None:
         row = json.loads(path.read_text())["rows"][-1]
         axes.plot([1], [row["env_steps_per_s"]], "kx", markersize=9,
                   label=f'Brax SAC, {row["env"]}, num_envs=1')
+    axes.axhline(10_000, color="grey", linestyle=":", linewidth=1, label="target 10,000")
     axes.set_xscale("log", base=2)
     axes.set_yscale("log")
     axes.set_xlabel("members in one program")
     axes.set_ylabel("member-steps/s")
-    axes.set_title(card, fontsize=9)
+    axes.set_title("; ".join(sorted(cards)), fontsize=9)
     axes.grid(True, which="both", alpha=0.3)
     axes.legend(fontsize=8)
     figure.tight_layout()

@@ -26,8 +26,10 @@ def initial_states_identical(argv: list[str]) -> bool:
     for count in (1, 4):
         cfg = config.parse([*argv, f"devices={count}"])
         members = expand(cfg)
-        _, sharding, init, _ = run._programs(cfg, len(members))
-        state = init(run.devices.place(member_params(members), sharding))
+        trainer, sharding, _ = run._programs(cfg, len(members))
+        params = run.devices.place(member_params(members), sharding)
+        init = run.compile_programs(trainer, {("init", None)}, None, params, sharding)
+        state = init["init", None](params)
         assert len(state.buffer.size.sharding.device_set) == count
         states.append(jax.device_get(state))
     return all(jax.tree.leaves(jax.tree.map(np.array_equal, *states)))
