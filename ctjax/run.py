@@ -139,14 +139,14 @@ def compile_programs(trainer, keys, like, params, sharding) -> dict:
     """Compiles ``{(phase, length): executable}`` for every key: ``("init", None)`` maps member
     params to the initial state, the other phases take ``(state, params)`` with ``like``'s
     shapes. Tracing holds the GIL, so the programs are lowered one after another, but XLA
-    compiles each in its own thread while the next is being lowered."""
+    compiles them in threads (up to one per CPU core) while the next is being lowered."""
     def lowered(phase, length):
         if phase == "init":
             return jax.jit(jax.vmap(trainer.init), in_shardings=sharding,
                            out_shardings=sharding).lower(params)
         return compile_members(getattr(trainer, phase), length, sharding).lower(like, params)
 
-    with ThreadPoolExecutor(max_workers=max(min(len(keys), os.cpu_count() or 1), 1)) as pool:
+    with ThreadPoolExecutor(max_workers=max(1, min(len(keys), os.cpu_count() or 1))) as pool:
         futures = {key: pool.submit(lowered(*key).compile) for key in sorted(keys, key=str)}
         return {key: future.result() for key, future in futures.items()}
 

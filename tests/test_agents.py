@@ -101,15 +101,19 @@ def test_td3_exploration_noise_is_clipped_to_the_action_box():
     assert float(jnp.max(jnp.abs(actions))) <= 1.0
 
 
-def _adam_counts(algo: str, learn_steps: int) -> tuple[int, int]:
-    cfg = config.parse([f"algo={algo}", "steps=24", "train.warmup=12", "eval.every=12",
-                        "train.batch_size=8", "train.hidden_size=8", "eval.episodes=1",
-                        "out=unused"])
+def _learned(argv: list[str], learn_steps: int = 12):
+    """Toy-env state and metrics after a 12-step warm-up and ``learn_steps`` of learning."""
+    cfg = config.parse([*argv, "steps=24", "train.warmup=12", "train.batch_size=8",
+                        "train.hidden_size=8", "eval.every=12", "eval.episodes=1", "out=unused"])
     trainer = make_trainer(cfg, env=toy_env())
     params = member_params(expand(cfg))
     state = jax.jit(jax.vmap(trainer.init))(params)
     state, _ = compile_members(trainer.warmup, 12)(state, params)
-    state, _ = compile_members(trainer.learn, learn_steps)(state, params)
+    return compile_members(trainer.learn, learn_steps)(state, params)
+
+
+def _adam_counts(algo: str, learn_steps: int) -> tuple[int, int]:
+    state, _ = _learned([f"algo={algo}"], learn_steps)
     count = lambda opt_state: int(opt_state[0].count[0])
     return count(state.agent.actor_opt), count(state.agent.critic_opt)
 
@@ -120,16 +124,6 @@ def test_td3_updates_the_actor_every_second_step():
 
 def test_sac_updates_the_actor_every_step():
     assert _adam_counts("sac_ct", 6) == (6, 6)
-
-
-def _learned(argv: list[str]):
-    cfg = config.parse([*argv, "steps=24", "train.warmup=12", "train.batch_size=8",
-                        "train.hidden_size=8", "eval.every=12", "eval.episodes=1", "out=unused"])
-    trainer = make_trainer(cfg, env=toy_env())
-    params = member_params(expand(cfg))
-    state = jax.jit(jax.vmap(trainer.init))(params)
-    state, _ = compile_members(trainer.warmup, 12)(state, params)
-    return compile_members(trainer.learn, 12)(state, params)
 
 
 def test_a_program_without_ct_members_leaves_out_the_discriminator_and_learns_the_same():
