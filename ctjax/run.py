@@ -173,8 +173,10 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     if writes:
         print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
     needed = {(phase, length) for phase, length, end in schedule(cfg) if end > start}
-    needed |= {("evaluate", None)} if any(phase == "learn" for phase, _ in needed) else set()
-    needed |= set() if resume else {("init", None)}
+    if any(phase == "learn" for phase, _ in needed):
+        needed.add(("evaluate", None))
+    if not resume:
+        needed.add(("init", None))
     started = time.perf_counter()
     compiled.update(compile_programs(trainer, needed - compiled.keys(), like, params, sharding))
     compile_seconds = time.perf_counter() - started
