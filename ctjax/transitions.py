@@ -6,7 +6,8 @@ via MixUp", ICRA 2021. Semantics as pinned down in DESIGN §1:
 - Eq. 1, mixing: ``T' = M_eps(T_t, T_{t+1}) = T_t + eps (T_{t+1} - T_t)`` on all five fields
   (the paper writes ``eps x_i + (1 - eps) x_j``; under a symmetric Beta both draw the same
   mixtures, and this form makes ``eps = 0`` exactly ``T_t``). ``eps ~ Beta(beta, beta)`` per
-  sample, forced to 0 where the episode ended at ``t``.
+  sample, forced to 0 where the episode ended at ``t``; drawn by Joehnk's method without a loop
+  (``symmetric_beta``).
 - Eq. 2, discriminator: ``f_phi(s, a) -> (s', r)``, trained by MSE on both real transitions.
 - Eq. 3, distance: ``d~(T') = mean_k (f(x') - [f(x_t) + eps (f(x_{t+1}) - f(x_t))])_k^2``, with
   ``phi`` after its update; 0 at ``eps`` in {0, 1} whatever ``phi`` is.
@@ -70,12 +71,36 @@ def mix(first: Transition, second: Transition, eps: jax.Array) -> Transition:
     return jax.tree.map(lambda a, b: _lerp(a, b, eps), first, second)
 
 
+JOEHNK_CANDIDATES = 32
+
+
+def symmetric_beta(key: jax.Array, beta: jax.Array, shape: tuple[int, ...]) -> jax.Array:
+    """``Beta(beta, beta)`` draws of ``shape`` for a float32 scalar ``beta`` in (0, 1].
+
+    Joehnk (1964): with ``X = U^(1/beta)``, ``Y = V^(1/beta)``, ``X / (X + Y)`` given
+    ``X + Y <= 1`` is ``Beta(beta, beta)``; in logs, ``log X = -E1 / beta`` with ``E ~ Exp(1)``,
+    and the ratio is ``sigmoid(log X - log Y)``, finite even for ``beta = 1e-3``. Each draw
+    takes the first accepted of ``JOEHNK_CANDIDATES`` candidates side by side instead of
+    ``jax.random.beta``'s rejection loops, which under vmap on a GPU run as while loops that
+    return to the host at every iteration. A candidate is accepted with probability
+    ``Gamma(beta + 1)^2 / Gamma(2 beta + 1)``, at least 1/2 for beta <= 1, so all 32 fail with
+    probability at most 2^-32 (then the first candidate's ratio is used): the draw is within
+    total variation 2^-32 of ``Beta(beta, beta)``, finer than the 2^-24 grid of the float32
+    uniforms it is built from.
+    """
+    log_x, log_y = -jax.random.exponential(key, (2, *shape, JOEHNK_CANDIDATES)) / beta
+    accepted = jnp.logaddexp(log_x, log_y) <= 0.0
+    first = jnp.argmax(accepted, axis=-1)[..., None]
+    ratio = jax.nn.sigmoid(log_x - log_y)
+    return jnp.take_along_axis(ratio, first, axis=-1)[..., 0]
+
+
 def sample_ratio(key: jax.Array, beta: jax.Array, first_ended: jax.Array,
                  params: MixingParams) -> jax.Array:
     """``eps ~ Beta(beta, beta)`` (or U[0, 1]) per sample, 0 where the episode ended at t."""
     beta_key, uniform_key = jax.random.split(key)
     shape = first_ended.shape
-    from_beta = jax.random.beta(beta_key, beta, beta, shape)
+    from_beta = symmetric_beta(beta_key, beta, shape)
     from_uniform = jax.random.uniform(uniform_key, shape)
     eps = jnp.where(params.uniform_ratio, from_uniform, from_beta)
     return jnp.where(params.enabled & ~first_ended, eps, 0.0)

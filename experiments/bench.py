@@ -35,7 +35,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ctjax import buffer as replay
-from ctjax import config, devices, envs, run, train
+from ctjax import config, devices, envs, run, train, transitions
 from ctjax.members import expand, member_params
 
 def provenance() -> dict:
@@ -160,10 +160,11 @@ def throughput(args) -> None:
 
 def stages(args) -> None:
     """The learning chunk with one stage at a time replaced by a no-op; eval timed apart."""
-    results = Results(args.out, f"stages-{args.env}-{args.algo}", args)
+    results = Results(args.out, args.name or f"stages-{args.env}-{args.algo}", args)
     cfg = _cfg(args, args.env, args.algo, args.members)
     env = envs.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
-    for stage, make in STAGES.items():
+    for stage in args.stages.split(","):
+        make = STAGES[stage]
         if not _within(args.deadline):
             print(f"deadline reached; skipped {stage}")
             continue
@@ -239,6 +240,9 @@ STAGES = {
     "mixing_discriminator_beta": lambda cfg, env: _Patched(
         [], lambda: (dataclasses.replace(cfg, algo=cfg.learner),
                      train.make_trainer(dataclasses.replace(cfg, algo=cfg.learner), env))),
+    "loop_free_beta_draw": lambda cfg, env: _Patched(
+        [(transitions, "symmetric_beta", lambda key, beta, shape: jax.random.beta(
+            key, beta, beta, shape))], lambda: (cfg, train.make_trainer(cfg, env))),
     "agent_updates": lambda cfg, env: _Patched(
         [(train, "make_agent", _idle_agent(train.make_agent))],
         lambda: (cfg, train.make_trainer(cfg, env))),
@@ -332,6 +336,8 @@ def main() -> None:
     parser.add_argument("--devices", type=int, default=0)
     parser.add_argument("--full-eval", default="16", help="member counts at which a "
                         "full-length evaluation is timed too")
+    parser.add_argument("--stages", default=",".join(STAGES), help="the stages part's "
+                        "variants, by name: " + ", ".join(STAGES))
     parser.add_argument("--settings", default="1x4,2x6,xml")
     parser.add_argument("--envs", type=int, default=256)
     parser.add_argument("--rollout", type=int, default=1000)
@@ -341,6 +347,9 @@ def main() -> None:
     args = parser.parse_args()
     if args.part == "stages":
         args.members = int(args.members)
+        unknown = sorted(set(args.stages.split(",")) - set(STAGES))
+        if unknown:
+            parser.error(f"--stages: unknown {', '.join(unknown)}; allowed: {', '.join(STAGES)}")
     {"throughput": throughput, "stages": stages, "brax": brax_sac, "solver": solver}[args.part](args)
 
 

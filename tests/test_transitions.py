@@ -5,6 +5,7 @@ import jax.numpy as jnp
 import numpy as np
 import optax
 import pytest
+from scipy import stats
 
 from ctjax import transitions as ct
 from ctjax.buffer import Transition
@@ -50,6 +51,18 @@ def test_ratio_follows_the_symmetric_beta():
     # Beta(b, b): mean 1/2, variance 1 / (4 (2b + 1)).
     assert abs(eps.mean() - 0.5) < 0.01
     assert abs(eps.var() - 1 / (4 * 1.6)) < 0.005
+
+
+@pytest.mark.parametrize("beta", [1e-3, 0.05, 0.3, 0.7, 1.0])
+def test_symmetric_beta_matches_the_beta_cdf(beta):
+    n = 20_000
+    draws = np.sort(np.asarray(ct.symmetric_beta(jax.random.PRNGKey(7), jnp.float32(beta), (n,)),
+                               np.float64))
+    # The largest CDF gap on a grid inside (0, 1), where float32 rounding at the ends (1 - 1e-300
+    # is 1.0) does not count; the bound is the Kolmogorov-Smirnov test's at the 0.1% level.
+    grid = np.linspace(1e-3, 1 - 1e-3, 999)
+    empirical = np.searchsorted(draws, grid, side="right") / n
+    assert np.abs(empirical - stats.beta(beta, beta).cdf(grid)).max() < 1.95 / np.sqrt(n)
 
 
 def test_tiny_beta_gives_finite_ratios_near_the_ends():
