@@ -1,7 +1,7 @@
-"""Member-steps/s against the member count, one line per env and algo over the
-``throughput-*.json`` files of a results directory (learning only), the rows that timed a full-length evaluation as squares (learning
-with a 10-episode, 1000-step evaluation every 5000 steps), and Brax's SAC as a cross when
-``brax-sac-*.json`` is there. Writes ``throughput.png`` into the directory.
+"""Member-steps/s against the member count, one line per env, algo, card and commit over the
+``throughput-*.json`` files of a results directory (learning only), the rows that timed a
+full-length evaluation as squares (learning with a 10-episode, 1000-step evaluation every
+5000 steps), and Brax's SAC as a cross when ``brax-sac-*.json`` is there. Writes ``throughput.png`` into the directory.
 
     python experiments/plot_bench.py experiments/results/bench [--out FILE]
 """
@@ -30,16 +30,19 @@ def main() -> None:
         data = json.loads(path.read_text())
         cards.add(f'{data["card"]}, commit {data["commit"]}, {data["date"][:10]}')
         for row in data["rows"]:
-            curves.setdefault((row["env"], row["algo"]), []).append(row)
-    for (env, algo), rows in sorted(curves.items()):
+            key = (row["env"], row["algo"], data["card"].replace("NVIDIA ", ""), data["commit"])
+            curves.setdefault(key, []).append(row)
+    for (env, algo, card, commit), rows in sorted(curves.items()):
         rows = sorted(rows, key=lambda r: r["members"])
         if len(rows) < 2:
             continue
         members = [r["members"] for r in rows]
-        label = f"{env} {algo}"
+        label = f"{env} {algo}, {card}, {commit}"
         line, = axes.plot(members, [r["member_steps_per_s_learning"] for r in rows], "o-",
                           label=f"{label} (learning)")
         full = [r for r in rows if "member_steps_per_s_full_eval" in r]
+        if not full:
+            continue
         axes.plot([r["members"] for r in full], [r["member_steps_per_s_full_eval"] for r in full],
                   "s", color=line.get_color(), label=f"{label} (with full evaluations)")
     for path in sorted(args.results.glob("brax-sac-*.json")):
@@ -51,7 +54,7 @@ def main() -> None:
     axes.set_yscale("log")
     axes.set_xlabel("members in one program")
     axes.set_ylabel("member-steps/s")
-    axes.set_title("; ".join(sorted(cards)), fontsize=9)
+    axes.set_title("\n".join(sorted(cards)), fontsize=8)
     axes.grid(True, which="both", alpha=0.3)
     axes.legend(fontsize=8)
     figure.tight_layout()
