@@ -135,6 +135,13 @@ def _programs(static: Config, members: int):
     return make_trainer(static), devices.member_sharding(members, static.devices), {}
 
 
+def placed(trainer, members, sharding):
+    """``(params, like)``: the members' params on their devices and the initial state's
+    shapes and shardings, the arguments every program is lowered for."""
+    params = devices.place(member_params(members), sharding)
+    return params, devices.abstract(jax.eval_shape(jax.vmap(trainer.init), params), sharding)
+
+
 def compile_programs(trainer, keys, like, params, sharding) -> dict:
     """Compiles ``{(phase, length): executable}`` for every key: ``("init", None)`` maps member
     params to the initial state, the other phases take ``(state, params)`` with ``like``'s
@@ -158,9 +165,8 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     members = expand(cfg)
     trainer, sharding, compiled = _programs(dataclasses.replace(cfg, seed=0, out=""),
                                             len(members))
-    params = devices.place(member_params(members), sharding)
+    params, like = placed(trainer, members, sharding)
     out = Path(cfg.out)
-    like = devices.abstract(jax.eval_shape(jax.vmap(trainer.init), params), sharding)
     identity = checkpoint.identity(cfg, len(members), like)
     writes = jax.process_index() == 0
     if resume:

@@ -36,7 +36,7 @@ import numpy as np
 
 from ctjax import buffer as replay
 from ctjax import config, devices, envs, run, train, transitions
-from ctjax.members import expand, member_params
+from ctjax.members import expand
 
 def provenance() -> dict:
     commit = os.environ.get("CTJAX_COMMIT") or subprocess.run(
@@ -96,8 +96,7 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     started = time.perf_counter()
     trainer = trainer or train.make_trainer(cfg)
     sharding = devices.member_sharding(len(members), cfg.devices)
-    params = devices.place(member_params(members), sharding)
-    like = devices.abstract(jax.eval_shape(jax.vmap(trainer.init), params), sharding)
+    params, like = run.placed(trainer, members, sharding)
     build_s = time.perf_counter() - started
     keys = {("init", None), ("warmup", cfg.train.warmup), ("learn", chunk), ("evaluate", None)}
     started = time.perf_counter()

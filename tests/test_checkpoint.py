@@ -29,10 +29,8 @@ def _restored(run_dir, argv):
     cfg = config.parse(argv)
     trainer = make_trainer(cfg)
     members = expand(cfg)
-    shape = jax.eval_shape(jax.vmap(trainer.init), member_params(members))
-    like = devices.abstract(shape, devices.member_sharding(len(members)))
-    state, meta = checkpoint.restore(run_dir, like,
-                                     checkpoint.identity(cfg, len(members), shape))
+    _, like = run.placed(trainer, members, devices.member_sharding(len(members)))
+    state, meta = checkpoint.restore(run_dir, like, checkpoint.identity(cfg, len(members), like))
     return state, meta
 
 
