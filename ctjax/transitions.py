@@ -81,8 +81,9 @@ def symmetric_beta(key: jax.Array, beta: jax.Array, shape: tuple[int, ...]) -> j
     ``X + Y <= 1`` is ``Beta(beta, beta)``; in logs, ``log X = -E1 / beta`` with ``E ~ Exp(1)``,
     and the ratio is ``sigmoid(log X - log Y)``, finite even for ``beta = 1e-3``. Each draw
     takes the first accepted of ``JOEHNK_CANDIDATES`` candidates side by side instead of
-    ``jax.random.beta``'s rejection loops, which under vmap on a GPU run as while loops that
-    return to the host at every iteration. A candidate is accepted with probability
+    ``jax.random.beta``'s rejection loops, which under vmap become while loops over the whole
+    batch (on an H100 they took 0.75 ms of a 4.1 ms step at 16 members; see
+    ``experiments/results/bench/NOTES.md``). A candidate is accepted with probability
     ``Gamma(beta + 1)^2 / Gamma(2 beta + 1)``, at least 1/2 for beta <= 1, so all 32 fail with
     probability at most 2^-32 (then the first candidate's ratio is used): the draw is within
     total variation 2^-32 of ``Beta(beta, beta)``, finer than the 2^-24 grid of the float32
