@@ -1,7 +1,8 @@
 """Member-steps/s against the member count, one line per env, algo, card and commit over the
 ``throughput-*.json`` files of a results directory (learning only), the rows that timed a
 full-length evaluation as squares (learning with a 10-episode, 1000-step evaluation every
-5000 steps), and Brax's SAC as a cross when ``brax-sac-*.json`` is there. Writes ``throughput.png`` into the directory.
+5000 steps), and Brax's SAC as a cross when ``brax-sac-*.json`` is there. Writes
+``throughput.png`` into the directory.
 
     python experiments/plot_bench.py experiments/results/bench [--out FILE]
 """
@@ -41,10 +42,10 @@ def main() -> None:
         line, = axes.plot(members, [r["member_steps_per_s_learning"] for r in rows], "o-",
                           label=f"{label} (learning)")
         full = [r for r in rows if "member_steps_per_s_full_eval" in r]
-        if not full:
-            continue
-        axes.plot([r["members"] for r in full], [r["member_steps_per_s_full_eval"] for r in full],
-                  "s", color=line.get_color(), label=f"{label} (with full evaluations)")
+        if full:
+            axes.plot([r["members"] for r in full],
+                      [r["member_steps_per_s_full_eval"] for r in full],
+                      "s", color=line.get_color(), label=f"{label} (with full evaluations)")
     for path in sorted(args.results.glob("brax-sac-*.json")):
         row = json.loads(path.read_text())["rows"][-1]
         axes.plot([1], [row["env_steps_per_s"]], "kx", markersize=9,
