@@ -7,7 +7,8 @@ What the wrapper adds to Brax's environments (DESIGN §1, §3):
 - every episode end is followed by a fresh reset drawn with the key passed to ``step``;
 - a non-finite physics state ends the episode, is counted, and is flagged ``finite=False`` so
   that the caller keeps it out of the replay buffer;
-- the MJX solver's ``iterations`` and ``ls_iterations`` are set per env.
+- the MJX solver's ``iterations`` and ``ls_iterations`` are set per env;
+- a reset computes positions and velocities only (``kinematic_init``), not a full forward pass.
 """
 
 from __future__ import annotations
@@ -17,7 +18,10 @@ from typing import Any, Callable, NamedTuple
 import chex
 import jax
 import jax.numpy as jnp
+from brax.base import Motion, Transform
+from brax.mjx import pipeline as brax_pipeline
 from flax import struct
+from mujoco import mjx
 
 from ctjax.solver import SOLVER_DEFAULTS
 
@@ -91,10 +95,41 @@ def brax_environment(name: str, iterations: int | None = None,
     return brax_env
 
 
+def kinematic_init(sys) -> Callable:
+    """A ``pipeline_init`` for Brax's MJX envs that runs kinematics and the centre-of-mass
+    velocities in place of ``mjx.forward``.
+
+    ``mjx.step`` recomputes every derived quantity from qpos, qvel, act, ctrl and the solver's
+    warm start (which ``mjx.forward`` leaves at zero), so the episode that follows is the same
+    to the bit; the reset's observation and the next step's reward read only body positions and
+    velocities. What is left out (collision, constraints, the solver's loops) is the costliest
+    part to compile and to run, and every step of a vmapped program runs its reset.
+    """
+    def init(q: jax.Array, qd: jax.Array, act: jax.Array | None = None,
+             ctrl: jax.Array | None = None):
+        data = mjx.make_data(sys).replace(qpos=q, qvel=qd)
+        if act is not None:
+            data = data.replace(act=act)
+        if ctrl is not None:
+            data = data.replace(ctrl=ctrl)
+        data = mjx.com_vel(sys, mjx.com_pos(sys, mjx.kinematics(sys, data)))
+        com_velocity = Motion(vel=data.cvel[1:, 3:], ang=data.cvel[1:, :3])
+        offset = Transform.create(pos=data.xpos[1:] - data.subtree_com[sys.body_rootid[1:]])
+        fields = dict(data.__dict__)
+        # Brax's State holds Brax's Contact type; make_data's empty contacts, reformatted.
+        contact = data._impl.contact if hasattr(data, "_impl") else data.contact
+        fields["contact"] = brax_pipeline._reformat_contact(sys, contact)
+        return brax_pipeline.State(
+            q=data.qpos, qd=data.qvel, x=Transform(pos=data.xpos[1:], rot=data.xquat[1:]),
+            xd=offset.vmap().do(com_velocity), **fields)
+    return init
+
+
 def make_env(name: str, iterations: int | None = None, ls_iterations: int | None = None,
              episode_length: int = 1000) -> Env:
     """Builds the task ``name`` (hopper, walker, ant, cheetah) on the MJX backend."""
     brax_env = brax_environment(name, iterations, ls_iterations)
+    brax_env.pipeline_init = kinematic_init(brax_env.sys)
 
     def reset(key: jax.Array) -> EnvState:
         physics = brax_env.reset(key)

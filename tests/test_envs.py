@@ -5,7 +5,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from ctjax.envs import make_env
+from ctjax.envs import brax_environment, kinematic_init, make_env
 
 LIMIT = 5
 
@@ -92,3 +92,22 @@ def test_non_finite_physics_ends_the_episode_and_is_counted(hopper):
 def test_every_env_builds_with_its_solver_default(name, sizes):
     env = make_env(name)
     assert (env.obs_size, env.action_size) == sizes
+
+
+@pytest.mark.parametrize("name", ["hopper", "ant"])
+def test_kinematic_reset_starts_the_same_episode_as_brax_reset(name):
+    brax_reset = brax_environment(name)
+    kinematic = brax_environment(name)
+    kinematic.pipeline_init = kinematic_init(kinematic.sys)
+    key = jax.random.PRNGKey(5)
+    expected, state = jax.jit(brax_reset.reset)(key), jax.jit(kinematic.reset)(key)
+    assert jax.tree.structure(state) == jax.tree.structure(expected)
+    step = jax.jit(brax_reset.step)
+    actions = jax.random.uniform(jax.random.PRNGKey(1), (8, brax_reset.action_size),
+                                 minval=-1.0, maxval=1.0)
+    for action in actions:
+        np.testing.assert_array_equal(np.asarray(state.obs), np.asarray(expected.obs))
+        np.testing.assert_array_equal(np.asarray(state.reward), np.asarray(expected.reward))
+        expected, state = step(expected, action), step(state, action)
+    np.testing.assert_array_equal(np.asarray(state.pipeline_state.qpos),
+                                  np.asarray(expected.pipeline_state.qpos))
