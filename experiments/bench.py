@@ -39,6 +39,17 @@ from ctjax import buffer as replay
 from ctjax import config, devices, envs, run, train, transitions
 from ctjax.members import expand
 
+def _host_cpu() -> str:
+    """The host's CPU model: XLA compiles on it, and compile times differ by host as much as
+    twofold on the same card."""
+    try:
+        lines = Path("/proc/cpuinfo").read_text().splitlines()
+    except OSError:
+        return platform.processor()
+    return next((line.split(":", 1)[1].strip() for line in lines
+                 if line.startswith("model name")), platform.processor())
+
+
 def provenance() -> dict:
     commit = os.environ.get("CTJAX_COMMIT") or subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
@@ -47,6 +58,7 @@ def provenance() -> dict:
     return {"card": jax.devices()[0].device_kind, "devices": jax.device_count(),
             "platform": jax.devices()[0].platform, "commit": commit or "unknown",
             "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "host_cpu": _host_cpu(), "host_cores": os.cpu_count(),
             "python": platform.python_version(), "versions": versions,
             "xla_flags": os.environ.get("XLA_FLAGS", "")}
 
