@@ -39,6 +39,7 @@ from ctjax import buffer as replay
 from ctjax import config, devices, envs, run, train, transitions
 from ctjax.members import expand
 
+
 def _host_cpu() -> str:
     """The host's CPU model: XLA compiles on it, and compile times differ by host as much as
     twofold on the same card."""

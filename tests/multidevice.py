@@ -15,7 +15,7 @@ import jax
 import numpy as np
 
 from ctjax import config, run, train
-from ctjax.members import expand, member_params
+from ctjax.members import expand
 from tests.conftest import TINY, toy_env
 
 run.make_trainer = lambda cfg: train.make_trainer(cfg, env=toy_env())
@@ -27,7 +27,7 @@ def initial_states_identical(argv: list[str]) -> bool:
         cfg = config.parse([*argv, f"devices={count}"])
         members = expand(cfg)
         trainer, sharding, _ = run._programs(cfg, len(members))
-        params = run.devices.place(member_params(members), sharding)
+        params, _ = run.placed(trainer, members, sharding)
         state = run.lowered_program(trainer, ("init", None), None, params, sharding).compile()(
             params)
         assert len(state.buffer.size.sharding.device_set) == count
