@@ -48,9 +48,9 @@ def main() -> None:
                       "s", color=line.get_color(), label=f"{label} (with full evaluations)")
     for path in sorted(args.results.glob("brax-sac-*.json")):
         data = json.loads(path.read_text())
-        row = data["rows"][-1]
+        row, card = data["rows"][-1], data["card"].replace("NVIDIA ", "")
         axes.plot([1], [row["env_steps_per_s"]], "kx", markersize=9,
-                  label=f'Brax SAC, {row["env"]}, num_envs=1, {data["card"].replace("NVIDIA ", "")}')
+                  label=f'Brax SAC, {row["env"]}, num_envs=1, {card}')
     axes.axhline(10_000, color="grey", linestyle=":", linewidth=1, label="target 10,000")
     axes.set_xscale("log", base=2)
     axes.set_yscale("log")
