@@ -194,9 +194,18 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
         needed.add(("evaluate", None))
     if not resume:
         needed.add(("init", None))
+    missing = in_lowering_order(needed - compiled.keys())
+    if writes and missing:  # a first compile takes tens of seconds: say what the pause is
+        cache = jax.config.jax_compilation_cache_dir
+        names = [phase if length is None else f"{phase} ({length} steps)"
+                 for phase, length in missing]
+        print(f"ctjax: compiling {', '.join(names)}"
+              + (f" (cached in {cache} for repeat runs)" if cache else ""), flush=True)
     started = time.perf_counter()
-    compiled.update(compile_programs(trainer, needed - compiled.keys(), like, params, sharding))
+    compiled.update(compile_programs(trainer, missing, like, params, sharding))
     compile_seconds = time.perf_counter() - started
+    if writes and missing:
+        print(f"ctjax: compiled in {compile_seconds:.1f} s", flush=True)
 
     if not resume:
         if writes:
