@@ -121,8 +121,8 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     The evaluation of a fresh policy ends early (hopper falls within ~20 steps); with
     ``full_eval`` an evaluation whose episodes never terminate is timed too: the cost of
     evaluating a policy that survives the whole time limit."""
-    members = expand(cfg)
     trainer, sharding, params, like, build_s = _built(cfg, trainer)
+    m = params.seed.shape[0]
     keys = _program_keys(cfg, chunk)
     started = time.perf_counter()
     programs = run.compile_programs(trainer, keys, like, params, sharding)
@@ -131,7 +131,6 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     (state, _), warmup_s = _timed(programs["warmup", cfg.train.warmup], state, params)
     (state, metrics), learn_s = _timed(programs["learn", chunk], state, params)
     (state, evaluation), eval_s = _timed(programs["evaluate", None], state, params)
-    m = len(members)
     early_eval = cfg.eval.every / chunk * learn_s + eval_s  # one eval.every span of the run
     full = {}
     if full_eval:
