@@ -28,7 +28,8 @@ def test_tiny_run_writes_config_logs_and_summary(env, algo, tiny_args, tmp_path,
         out = tmp_path / "run"
         printed = capsys.readouterr().out
         assert "ctjax: resolved config" in printed and f"  algo={algo}" in printed
-        compiling = printed.index("ctjax: compiling learn (40 steps), evaluate, warmup (40 steps), init")
+        compiling = printed.index(
+            "ctjax: compiling learn (40 steps), evaluate, warmup (40 steps), init")
         assert compiling < printed.index("ctjax: compiled in ") < printed.index("member-steps/s")
     assert sorted(p.name for p in out.iterdir()) == [
         "checkpoints", "config.json", "eval.csv", "members.csv", "summary.json", "train.csv"]
