@@ -22,27 +22,24 @@ import json
 import os
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import jax
 import numpy as np
 from tqdm import tqdm
 
-from ctjax import checkpoint
+from ctjax import checkpoint, programs
 from ctjax import config as configuration
 from ctjax import devices
 from ctjax.config import Config, ConfigError
-from ctjax.members import expand, member_params
-from ctjax.train import compile_members, diverged, make_trainer
+from ctjax.members import expand
+from ctjax.train import diverged, make_trainer
 
 EVAL_COLUMNS = ["step", "member", "seed", "variant", "return_mean", "return_std"]
 TRAIN_COLUMNS = ["step", "member", "seed", "variant", "phase", "episodes", "train_return",
                  "nonfinite", "diverged", "critic_loss", "actor_loss", "q_mean", "alpha",
                  "alpha_loss", "entropy", "beta", "distance", "disc_loss", "eps_mean"]
 RESUMABLE = ("steps", "devices")  # keys that resume= may change
-# The longest compile is lowered first, so that the others' lowering overlaps it.
-LOWERING_ORDER = ("learn", "evaluate", "warmup", "init")
 
 
 def schedule(cfg: Config) -> list[tuple[str, int, int]]:
@@ -137,38 +134,6 @@ def _programs(static: Config, members: int):
     return make_trainer(static), devices.member_sharding(members, static.devices), {}
 
 
-def placed(trainer, members, sharding):
-    """``(params, like)``: the members' params on their devices and the initial state's
-    shapes and shardings, the arguments every program is lowered for."""
-    params = devices.place(member_params(members), sharding)
-    return params, devices.abstract(jax.eval_shape(jax.vmap(trainer.init), params), sharding)
-
-
-def lowered_program(trainer, key, like, params, sharding):
-    """The program of ``key = (phase, length)``, lowered for ``like`` and ``params``."""
-    phase, length = key
-    if phase == "init":
-        return jax.jit(jax.vmap(trainer.init), in_shardings=sharding,
-                       out_shardings=sharding).lower(params)
-    return compile_members(getattr(trainer, phase), length, sharding).lower(like, params)
-
-
-def in_lowering_order(keys) -> list:
-    return sorted(keys, key=lambda key: (LOWERING_ORDER.index(key[0]), str(key)))
-
-
-def compile_programs(trainer, keys, like, params, sharding) -> dict:
-    """Compiles ``{(phase, length): executable}`` for every key: ``("init", None)`` maps member
-    params to the initial state, the other phases take ``(state, params)`` with ``like``'s
-    shapes. Tracing holds the GIL, so the programs are lowered one after another (in
-    ``LOWERING_ORDER``), but XLA compiles them in threads (up to one per CPU core) while the
-    next is being lowered."""
-    with ThreadPoolExecutor(max_workers=max(1, min(len(keys), os.cpu_count() or 1))) as pool:
-        futures = {key: pool.submit(lowered_program(trainer, key, like, params, sharding).compile)
-                   for key in in_lowering_order(keys)}
-        return {key: future.result() for key, future in futures.items()}
-
-
 def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
         resume: bool = False) -> dict | None:
     """Trains every member of ``cfg`` and writes the run directory; returns the summary, or
@@ -176,7 +141,7 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     members = expand(cfg)
     trainer, sharding, compiled = _programs(dataclasses.replace(cfg, seed=0, out=""),
                                             len(members))
-    params, like = placed(trainer, members, sharding)
+    params, like = programs.placed(trainer, members, sharding)
     out = Path(cfg.out)
     identity = checkpoint.identity(cfg, len(members), like)
     writes = jax.process_index() == 0
@@ -194,18 +159,15 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
         needed.add(("evaluate", None))
     if not resume:
         needed.add(("init", None))
-    missing = in_lowering_order(needed - compiled.keys())
+    missing = programs.in_lowering_order(needed - compiled.keys())
     if writes and missing:  # a first compile takes tens of seconds: say what the pause is
         cache = jax.config.jax_compilation_cache_dir
         names = [phase if length is None else f"{phase} ({length} steps)"
                  for phase, length in missing]
         print(f"ctjax: compiling {', '.join(names)}"
-              + (f" (cached in {cache} for repeat runs)" if cache else ""), flush=True)
-    started = time.perf_counter()
-    compiled.update(compile_programs(trainer, missing, like, params, sharding))
-    compile_seconds = time.perf_counter() - started
-    if writes and missing:
-        print(f"ctjax: compiled in {compile_seconds:.1f} s", flush=True)
+              + (f" (cached in {cache} for repeat runs)" if cache else "")
+              + "; each phase starts once its program is ready", flush=True)
+    compiling = programs.Compiling(trainer, needed, like, params, sharding, compiled)
 
     if not resume:
         if writes:
@@ -214,24 +176,30 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
                 writer = csv.writer(file)
                 writer.writerow(["member", "seed", "variant"])
                 writer.writerows([m.index, m.seed, m.variant] for m in members)
-        state = compiled["init", None](params)
+        state = compiling.get(("init", None))(params)
     if writes:
         (out / "config.json").write_text(json.dumps(flat, indent=2) + "\n")
     eval_log = _Table(out / "eval.csv", EVAL_COLUMNS, rows["eval"], writes)
     train_log = _Table(out / "train.csv", TRAIN_COLUMNS, rows["train"], writes)
     who = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in members]
 
-    run_seconds, last_saved = 0.0, start
+    run_seconds, last_saved, announced = 0.0, start, not (writes and missing)
     bar = tqdm(total=len(members) * cfg.steps, initial=len(members) * start,
                unit="member-step", unit_scale=True, disable=not (progress and writes),
                dynamic_ncols=True)
     for phase, length, end in schedule(cfg):
         if end <= start:
             continue
+        program = compiling.get((phase, length))
+        evaluate = compiling.get(("evaluate", None)) if phase == "learn" else None
+        if compiling.done and not announced:
+            bar.write(f"ctjax: compiled in {compiling.compile_s:.1f} s, of which the run "
+                      f"waited {compiling.waited_s:.1f} s")
+            announced = True
         started = time.perf_counter()
-        state, metrics = compiled[phase, length](state, params)
-        if phase == "learn":
-            state, evaluation = compiled["evaluate", None](state, params)
+        state, metrics = program(state, params)
+        if evaluate is not None:
+            state, evaluation = evaluate(state, params)
             metrics = {**metrics, **evaluation}
         metrics = devices.fetch(metrics)
         run_seconds += time.perf_counter() - started
@@ -264,12 +232,14 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
                             "diverged": jax.jit(jax.vmap(diverged))(state)})
     if not writes:
         return None
-    timing = {"compile_s": round(compile_seconds, 2), "run_s": round(run_seconds, 2),
+    timing = {"compile_s": round(compiling.compile_s, 2),
+              "compile_wait_s": round(compiling.waited_s, 2), "run_s": round(run_seconds, 2),
               "member_steps_per_s": len(members) * (cfg.steps - start) / max(run_seconds, 1e-9),
               "resumed_at": start, "devices": sharding.mesh.size}
     summary = _summary(cfg, members, out, health, timing)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    print(f"ctjax: {len(members)} members x {cfg.steps} steps, compile {compile_seconds:.1f} s, "
+    print(f"ctjax: {len(members)} members x {cfg.steps} steps, compile "
+          f"{compiling.compile_s:.1f} s (waited {compiling.waited_s:.1f} s), "
           f"{summary['timing']['member_steps_per_s']:.0f} member-steps/s; wrote {out}")
     return summary
 

@@ -36,7 +36,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ctjax import buffer as replay
-from ctjax import config, devices, envs, run, train, transitions
+from ctjax import config, devices, envs, programs, train, transitions
 from ctjax.members import expand
 
 
@@ -105,7 +105,7 @@ def _built(cfg: config.Config, trainer: train.Trainer | None = None):
     trainer = trainer or train.make_trainer(cfg)
     members = expand(cfg)
     sharding = devices.member_sharding(len(members), cfg.devices)
-    params, like = run.placed(trainer, members, sharding)
+    params, like = programs.placed(trainer, members, sharding)
     return trainer, sharding, params, like, time.perf_counter() - started
 
 
@@ -114,9 +114,11 @@ def _program_keys(cfg: config.Config, chunk: int) -> set:
 
 
 def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None,
-            full_eval: bool = False) -> dict:
-    """Compiles the run's programs for ``cfg`` as ``ctjax.run`` does, runs the warm-up, one
-    learning chunk of ``chunk`` steps and one evaluation, and times each.
+            full_eval: bool = False, overlap: bool = True) -> dict:
+    """Compiles the run's programs for ``cfg`` and runs the init, the warm-up, one learning
+    chunk of ``chunk`` steps and one evaluation as ``ctjax.run`` does: each as soon as its
+    program is compiled, so that the warm-up runs while the learning program compiles. With
+    ``overlap=False`` nothing runs before every program is compiled (the run before change 8).
 
     The evaluation of a fresh policy ends early (hopper falls within ~20 steps); with
     ``full_eval`` an evaluation whose episodes never terminate is timed too: the cost of
@@ -125,12 +127,15 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     m = params.seed.shape[0]
     keys = _program_keys(cfg, chunk)
     started = time.perf_counter()
-    programs = run.compile_programs(trainer, keys, like, params, sharding)
-    compile_s = time.perf_counter() - started
-    state, init_s = _timed(programs["init", None], params)
-    (state, _), warmup_s = _timed(programs["warmup", cfg.train.warmup], state, params)
-    (state, metrics), learn_s = _timed(programs["learn", chunk], state, params)
-    (state, evaluation), eval_s = _timed(programs["evaluate", None], state, params)
+    compiling = programs.Compiling(trainer, keys, like, params, sharding, {})
+    if not overlap:
+        compiling.wait_all()
+    state, init_s = _timed(compiling.get(("init", None)), params)
+    (state, _), warmup_s = _timed(compiling.get(("warmup", cfg.train.warmup)), state, params)
+    learn, evaluate = compiling.get(("learn", chunk)), compiling.get(("evaluate", None))
+    startup_s = time.perf_counter() - started  # until the first learning step can start
+    (state, metrics), learn_s = _timed(learn, state, params)
+    (state, evaluation), eval_s = _timed(evaluate, state, params)
     early_eval = cfg.eval.every / chunk * learn_s + eval_s  # one eval.every span of the run
     full = {}
     if full_eval:
@@ -140,7 +145,8 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
         (state, _), full["eval_full_length_s"] = _timed(program, state, params)
         per_eval = cfg.eval.every / chunk * learn_s + full["eval_full_length_s"]
         full["member_steps_per_s_full_eval"] = round(m * cfg.eval.every / per_eval, 1)
-    temp = {f"{phase}_temp_bytes": int(programs[phase, length].memory_analysis().temp_size_in_bytes)
+    temp = {f"{phase}_temp_bytes":
+            int(compiling.ready[phase, length].memory_analysis().temp_size_in_bytes)
             for phase, length in keys if phase != "init"}
     stats = jax.devices()[0].memory_stats() or {}
     return {
@@ -148,7 +154,8 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
         "chunk": chunk, "eval_every": cfg.eval.every, "eval_episodes": cfg.eval.episodes,
         "solver": [cfg.physics.iterations, cfg.physics.ls_iterations],
         "build_s": round(build_s, 2), "init_s": round(init_s, 3),
-        "compile_s": round(compile_s, 2),
+        "overlap": overlap, "compile_s": round(compiling.compile_s, 2),
+        "compile_wait_s": round(compiling.waited_s, 2), "startup_s": round(startup_s, 2),
         "warmup_member_steps_per_s": round(m * cfg.train.warmup / warmup_s, 1),
         "learn_ms_per_step": round(1e3 * learn_s / chunk, 3),
         "eval_s": round(eval_s, 3),
@@ -178,20 +185,21 @@ def throughput(args) -> None:
                 print(f"deadline reached; skipped {env} x {members}")
                 continue
             results.add(measure(_cfg(args, env, args.algo, members), args.chunk,
-                                full_eval=members in full_eval))
+                                full_eval=members in full_eval, overlap=not args.no_overlap))
 
 
 def compile_times(args) -> None:
-    """Each program lowered and compiled alone, one after another in ``run.LOWERING_ORDER``:
-    where a run's compile goes. Later programs reuse XLA's in-process GEMM autotuning results
-    of earlier ones, so only the first program's compile is cold."""
+    """Each program lowered and compiled alone, one after another in
+    ``programs.LOWERING_ORDER``: where a run's compile goes. Later programs reuse XLA's
+    in-process GEMM autotuning results of earlier ones, so only the first program's compile is
+    cold."""
     results = Results(args.out, args.name or f"compile-{args.env}-{args.algo}", args)
     for members in [int(m) for m in args.members.split(",")]:
         cfg = _cfg(args, args.env, args.algo, members)
         trainer, sharding, params, like, build_s = _built(cfg)
-        for key in run.in_lowering_order(_program_keys(cfg, args.chunk)):
+        for key in programs.in_lowering_order(_program_keys(cfg, args.chunk)):
             started = time.perf_counter()
-            lowered = run.lowered_program(trainer, key, like, params, sharding)
+            lowered = programs.lowered_program(trainer, key, like, params, sharding)
             lower_s = time.perf_counter() - started
             started = time.perf_counter()
             lowered.compile()
@@ -385,6 +393,8 @@ def main() -> None:
     parser.add_argument("--settings", default="1x4,2x6,xml")
     parser.add_argument("--envs", type=int, default=256)
     parser.add_argument("--rollout", type=int, default=1000)
+    parser.add_argument("--no-overlap", action="store_true", help="throughput: compile every "
+                        "program before running any (as ctjax.run did before change 8)")
     parser.add_argument("--deadline", type=float, default=None)
     parser.add_argument("--name", default=None)
     parser.add_argument("--out", type=Path, default=Path("bench-results"))

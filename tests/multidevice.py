@@ -14,7 +14,7 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from ctjax import config, run, train
+from ctjax import config, programs, run, train
 from ctjax.members import expand
 from tests.conftest import TINY, toy_env
 
@@ -27,8 +27,8 @@ def initial_states_identical(argv: list[str]) -> bool:
         cfg = config.parse([*argv, f"devices={count}"])
         members = expand(cfg)
         trainer, sharding, _ = run._programs(cfg, len(members))
-        params, _ = run.placed(trainer, members, sharding)
-        state = run.lowered_program(trainer, ("init", None), None, params, sharding).compile()(
+        params, _ = programs.placed(trainer, members, sharding)
+        state = programs.lowered_program(trainer, ("init", None), None, params, sharding).compile()(
             params)
         assert len(state.buffer.size.sharding.device_set) == count
         states.append(jax.device_get(state))

@@ -13,7 +13,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from ctjax import checkpoint, config, devices, run
+from ctjax import checkpoint, config, devices, programs, run
 from ctjax.members import expand, member_params
 from ctjax.train import compile_members, diverged, make_trainer
 from tests.conftest import toy_env
@@ -29,7 +29,7 @@ def _restored(run_dir, argv):
     cfg = config.parse(argv)
     trainer = make_trainer(cfg)
     members = expand(cfg)
-    _, like = run.placed(trainer, members, devices.member_sharding(len(members)))
+    _, like = programs.placed(trainer, members, devices.member_sharding(len(members)))
     state, meta = checkpoint.restore(run_dir, like, checkpoint.identity(cfg, len(members), like))
     return state, meta
 

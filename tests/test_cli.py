@@ -29,7 +29,7 @@ def test_tiny_run_writes_config_logs_and_summary(env, algo, tiny_args, tmp_path,
         printed = capsys.readouterr().out
         assert "ctjax: resolved config" in printed and f"  algo={algo}" in printed
         compiling = printed.index(
-            "ctjax: compiling learn (40 steps), evaluate, warmup (40 steps), init")
+            "ctjax: compiling learn (40 steps), init, warmup (40 steps), evaluate")
         assert compiling < printed.index("ctjax: compiled in ") < printed.index("member-steps/s")
     assert sorted(p.name for p in out.iterdir()) == [
         "checkpoints", "config.json", "eval.csv", "members.csv", "summary.json", "train.csv"]
@@ -58,6 +58,8 @@ def test_tiny_run_writes_config_logs_and_summary(env, algo, tiny_args, tmp_path,
     assert summary["members"] == 2 and len(summary["final"]) == 2
     assert summary["final"][1]["return_mean"] == float(evals[-1]["return_mean"])
     assert summary["timing"]["member_steps_per_s"] > 0
+    timing = summary["timing"]  # the run waits for part of the compile, or all of it
+    assert 0 <= timing["compile_wait_s"] <= timing["compile_s"] + 0.1
     assert summary["diverged_members"] == [] and not any(r["diverged"] for r in summary["final"])
 
 

@@ -1,0 +1,99 @@
+"""The run's compiled programs: lowered on the host, compiled by XLA in background threads,
+and waited for only when the run reaches them.
+
+A run has four programs, keyed ``(phase, length)``: ``("init", None)`` maps member params to
+the initial state; ``("warmup", n)``, ``("learn", n)`` and ``("evaluate", None)`` take
+``(state, params)``. Tracing holds the GIL, so the programs are lowered one after another, in
+``LOWERING_ORDER``: the learning program, the longest compile, first; then the two the run
+executes first, init and warm-up; the evaluation, needed after the first learning chunk, last.
+XLA compiles each in its own thread as soon as it is lowered, and the run starts the init and
+the warm-up while the learning program is still compiling.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from concurrent.futures import Future, ThreadPoolExecutor
+
+import jax
+
+from ctjax import devices
+from ctjax.members import member_params
+from ctjax.train import compile_members
+
+LOWERING_ORDER = ("learn", "init", "warmup", "evaluate")
+
+
+def placed(trainer, members, sharding):
+    """``(params, like)``: the members' params on their devices and the initial state's
+    shapes and shardings, the arguments every program is lowered for."""
+    params = devices.place(member_params(members), sharding)
+    return params, devices.abstract(jax.eval_shape(jax.vmap(trainer.init), params), sharding)
+
+
+def lowered_program(trainer, key, like, params, sharding):
+    """The program of ``key = (phase, length)``, lowered for ``like`` and ``params``."""
+    phase, length = key
+    if phase == "init":
+        return jax.jit(jax.vmap(trainer.init), in_shardings=sharding,
+                       out_shardings=sharding).lower(params)
+    return compile_members(getattr(trainer, phase), length, sharding).lower(like, params)
+
+
+def in_lowering_order(keys) -> list:
+    return sorted(keys, key=lambda key: (LOWERING_ORDER.index(key[0]), str(key)))
+
+
+def _compiled_at(lowered) -> tuple:
+    executable = lowered.compile()
+    return executable, time.perf_counter()
+
+
+class Compiling:
+    """The programs of ``keys`` not yet in ``ready``, lowered now and compiling in threads.
+
+    ``get(key)`` returns a program, first waiting for its compile if it is still running, and
+    adds it to ``ready`` (a cache that outlives this object). ``waited_s`` is the time the
+    caller, and so the accelerator, sat idle for the compiler: the lowering here and the waits
+    in ``get``. ``compile_s`` is the wall time from the first lowering to the last compile
+    finished (once ``done``)."""
+
+    def __init__(self, trainer, keys, like, params, sharding, ready: dict):
+        self.ready, self.waited_s = ready, 0.0
+        self.missing = in_lowering_order(set(keys) - ready.keys())
+        self._started = self._finished = time.perf_counter()
+        self._futures: dict[tuple, Future] = {}
+        if not self.missing:
+            return
+        pool = ThreadPoolExecutor(max_workers=min(len(self.missing), os.cpu_count() or 1))
+        try:
+            for key in self.missing:
+                lowered = lowered_program(trainer, key, like, params, sharding)
+                self._futures[key] = pool.submit(_compiled_at, lowered)
+        finally:
+            pool.shutdown(wait=False)  # its threads end with their compiles
+        self.waited_s = time.perf_counter() - self._started
+
+    @property
+    def done(self) -> bool:
+        return not self._futures
+
+    @property
+    def compile_s(self) -> float:
+        return self._finished - self._started
+
+    def get(self, key):
+        future = self._futures.pop(key, None)
+        if future is not None:
+            waiting = time.perf_counter()
+            self.ready[key], finished = future.result()
+            self.waited_s += time.perf_counter() - waiting
+            self._finished = max(self._finished, finished)
+        return self.ready[key]
+
+    def wait_all(self) -> dict:
+        """Every program, compiled: ``{key: executable}``."""
+        for key in list(self._futures):
+            self.get(key)
+        return self.ready

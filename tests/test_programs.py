@@ -1,0 +1,64 @@
+"""Background compilation: a program can run while the others still compile."""
+
+import threading
+
+import pytest
+
+from ctjax import programs
+
+
+class _Lowered:
+    """Stands in for a lowered program; ``compile`` blocks until ``release`` is set."""
+
+    def __init__(self, key):
+        self.key, self.release = key, threading.Event()
+
+    def compile(self):
+        assert self.release.wait(timeout=30)
+        return f"executable {self.key}"
+
+
+@pytest.fixture
+def lowered(monkeypatch):
+    made = {}
+
+    def lower(trainer, key, like, params, sharding):
+        made[key] = _Lowered(key)
+        return made[key]
+
+    monkeypatch.setattr(programs, "lowered_program", lower)
+    return made
+
+
+KEYS = {("evaluate", None), ("learn", 40), ("warmup", 40), ("init", None)}
+
+
+def test_programs_are_lowered_learning_first_and_evaluation_last(lowered):
+    compiling = programs.Compiling(None, KEYS, None, None, None, {})
+    assert list(lowered) == [("learn", 40), ("init", None), ("warmup", 40), ("evaluate", None)]
+    assert compiling.missing == list(lowered)
+    for program in lowered.values():
+        program.release.set()
+    compiling.wait_all()
+
+
+def test_a_program_is_ready_while_the_learning_program_still_compiles(lowered):
+    ready = {}
+    compiling = programs.Compiling(None, KEYS, None, None, None, ready)
+    lowered["init", None].release.set()
+    assert compiling.get(("init", None)) == "executable ('init', None)"
+    assert not compiling.done and ("learn", 40) not in ready
+    for program in lowered.values():
+        program.release.set()
+    assert compiling.wait_all() == {key: f"executable {key}" for key in KEYS}
+    assert compiling.done and ready.keys() == KEYS
+    assert 0 <= compiling.waited_s <= compiling.compile_s + 0.1
+
+
+def test_programs_already_compiled_are_neither_lowered_nor_waited_for(lowered):
+    ready = {("learn", 40): "cached", ("evaluate", None): "cached too"}
+    compiling = programs.Compiling(None, {("learn", 40), ("evaluate", None)}, None, None, None,
+                                   ready)
+    assert lowered == {} and compiling.missing == [] and compiling.done
+    assert compiling.get(("learn", 40)) == "cached"
+    assert compiling.waited_s == 0 and compiling.compile_s == 0
