@@ -1,6 +1,6 @@
 """Member-steps/s against the member count, one line per env, algo, card and commit over the
-``throughput-*.json`` files of a results directory (learning only), the rows that timed a
-full-length evaluation as squares (learning with a 10-episode, 1000-step evaluation every
+``throughput-*.json`` files of a results directory (learning only; the mean where several rows
+have one member count), the rows that timed a full-length evaluation as squares (learning with a 10-episode, 1000-step evaluation every
 5000 steps), and Brax's SAC as a cross when ``brax-sac-*.json`` is there. Writes
 ``throughput.png`` into the directory.
 
@@ -25,7 +25,7 @@ def main() -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    figure, axes = plt.subplots(figsize=(6.5, 4.2))
+    figure, axes = plt.subplots(figsize=(10, 4.4))
     curves, cards = {}, set()
     for path in sorted(args.results.glob("throughput-*.json")):
         data = json.loads(path.read_text())
@@ -34,12 +34,14 @@ def main() -> None:
             key = (row["env"], row["algo"], data["card"].replace("NVIDIA ", ""), data["commit"])
             curves.setdefault(key, []).append(row)
     for (env, algo, card, commit), rows in sorted(curves.items()):
-        rows = sorted(rows, key=lambda r: r["members"])
-        if len(rows) < 2:
+        rates = {}
+        for row in rows:
+            rates.setdefault(row["members"], []).append(row["member_steps_per_s_learning"])
+        if len(rates) < 2:
             continue
-        members = [r["members"] for r in rows]
+        members = sorted(rates)
         label = f"{env} {algo}, {card}, {commit}"
-        line, = axes.plot(members, [r["member_steps_per_s_learning"] for r in rows], "o-",
+        line, = axes.plot(members, [sum(rates[m]) / len(rates[m]) for m in members], "o-",
                           label=f"{label} (learning)")
         full = [r for r in rows if "member_steps_per_s_full_eval" in r]
         if full:
@@ -58,7 +60,7 @@ def main() -> None:
     axes.set_ylabel("member-steps/s")
     axes.set_title("\n".join(sorted(cards)), fontsize=8)
     axes.grid(True, which="both", alpha=0.3)
-    axes.legend(fontsize=8)
+    axes.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1))
     figure.tight_layout()
     out = args.out or args.results / "throughput.png"
     figure.savefig(out, dpi=130)
