@@ -19,7 +19,6 @@ import csv
 import dataclasses
 import functools
 import json
-import os
 import sys
 import time
 from pathlib import Path
@@ -190,8 +189,11 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     for phase, length, end in schedule(cfg):
         if end <= start:
             continue
+        waited = compiling.waited_s
         program = compiling.get((phase, length))
         evaluate = compiling.get(("evaluate", None)) if phase == "learn" else None
+        if compiling.waited_s > waited:
+            bar.unpause()  # the rate and the ETA count running, not waiting for the compiler
         if compiling.done and not announced:
             bar.write(f"ctjax: compiled in {compiling.compile_s:.1f} s, of which the run "
                       f"waited {compiling.waited_s:.1f} s")
