@@ -182,22 +182,21 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     train_log = _Table(out / "train.csv", TRAIN_COLUMNS, rows["train"], writes)
     who = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in members]
 
-    run_seconds, last_saved, announced = 0.0, start, not (writes and missing)
+    run_seconds, last_saved = 0.0, start
     bar = tqdm(total=len(members) * cfg.steps, initial=len(members) * start,
                unit="member-step", unit_scale=True, disable=not (progress and writes),
                dynamic_ncols=True)
     for phase, length, end in schedule(cfg):
         if end <= start:
             continue
-        waited = compiling.waited_s
+        waited, was_done = compiling.waited_s, compiling.done
         program = compiling.get((phase, length))
         evaluate = compiling.get(("evaluate", None)) if phase == "learn" else None
         if compiling.waited_s > waited:
             bar.unpause()  # the rate and the ETA count running, not waiting for the compiler
-        if compiling.done and not announced:
+        if writes and compiling.done and not was_done:
             bar.write(f"ctjax: compiled in {compiling.compile_s:.1f} s, of which the run "
                       f"waited {compiling.waited_s:.1f} s")
-            announced = True
         started = time.perf_counter()
         state, metrics = program(state, params)
         if evaluate is not None:
