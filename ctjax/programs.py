@@ -5,9 +5,11 @@ A run has four programs, keyed ``(phase, length)``: ``("init", None)`` maps memb
 the initial state; ``("warmup", n)``, ``("learn", n)`` and ``("evaluate", None)`` take
 ``(state, params)``. Tracing holds the GIL, so the programs are lowered one after another, in
 ``LOWERING_ORDER``: the learning program, the longest compile, first; then the two the run
-executes first, init and warm-up; the evaluation, needed after the first learning chunk, last.
-XLA compiles each in its own thread as soon as it is lowered, and the run starts the init and
-the warm-up while the learning program is still compiling.
+executes first, init and warm-up; the evaluation, needed at the end of the first learning
+chunk, last. XLA compiles each in its own thread as soon as it is lowered, and the run starts
+the init and the warm-up while the learning program is still compiling. The evaluation's
+compile starts once the learning program's has finished (``COMPILED_AFTER``), so that it runs
+beside the first learning chunk instead of taking CPU from the compile the run waits for.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from ctjax.members import member_params
 from ctjax.train import compile_members
 
 LOWERING_ORDER = ("learn", "init", "warmup", "evaluate")
+COMPILED_AFTER = {"evaluate": "learn"}  # phase: the phase whose compile it waits for
 
 
 def placed(trainer, members, sharding):
@@ -45,7 +48,9 @@ def in_lowering_order(keys) -> list:
     return sorted(keys, key=lambda key: (LOWERING_ORDER.index(key[0]), str(key)))
 
 
-def _compiled_at(lowered) -> tuple:
+def _compiled_at(lowered, after: Future | None = None) -> tuple:
+    if after is not None:
+        after.exception()  # waits; a failed compile raises where its own program is fetched
     executable = lowered.compile()
     return executable, time.perf_counter()
 
@@ -56,8 +61,9 @@ class Compiling:
     ``get(key)`` returns a program, first waiting for its compile if it is still running, and
     adds it to ``ready`` (a cache that outlives this object). ``waited_s`` is the time the
     caller, and so the accelerator, sat idle for the compiler: the lowering here and the waits
-    in ``get``. ``compile_s`` is the wall time from the first lowering to the last compile
-    finished (once ``done``)."""
+    in ``get`` (``get(key, running=arrays)`` first waits for ``arrays``, still being computed,
+    and leaves that time out). ``compile_s`` is the wall time from the first lowering to the
+    last compile finished (once ``done``)."""
 
     def __init__(self, trainer, keys, like, params, sharding, ready: dict):
         self.ready, self.waited_s = ready, 0.0
@@ -70,7 +76,9 @@ class Compiling:
         try:
             for key in self.missing:
                 lowered = lowered_program(trainer, key, like, params, sharding)
-                self._futures[key] = pool.submit(_compiled_at, lowered)
+                after = next((future for (phase, _), future in self._futures.items()
+                              if phase == COMPILED_AFTER.get(key[0])), None)
+                self._futures[key] = pool.submit(_compiled_at, lowered, after)
         finally:
             pool.shutdown(wait=False)  # its threads end with their compiles
         self.waited_s = time.perf_counter() - self._started
@@ -83,9 +91,11 @@ class Compiling:
     def compile_s(self) -> float:
         return self._finished - self._started
 
-    def get(self, key):
+    def get(self, key, running=None):
         future = self._futures.pop(key, None)
         if future is not None:
+            if running is not None and not future.done():
+                jax.block_until_ready(running)
             waiting = time.perf_counter()
             self.ready[key], finished = future.result()
             self.waited_s += time.perf_counter() - waiting

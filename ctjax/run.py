@@ -190,20 +190,19 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
         if end <= start:
             continue
         waited, was_done = compiling.waited_s, compiling.done
-        program = compiling.get((phase, length))
-        evaluate = compiling.get(("evaluate", None)) if phase == "learn" else None
-        if compiling.waited_s > waited:
-            bar.unpause()  # the rate and the ETA count running, not waiting for the compiler
-        if writes and compiling.done and not was_done:
-            bar.write(f"ctjax: compiled in {compiling.compile_s:.1f} s, of which the run "
-                      f"waited {compiling.waited_s:.1f} s")
         started = time.perf_counter()
-        state, metrics = program(state, params)
-        if evaluate is not None:
+        state, metrics = compiling.get((phase, length))(state, params)
+        if phase == "learn":  # its program may still compile while the chunk runs
+            evaluate = compiling.get(("evaluate", None), running=metrics)
             state, evaluation = evaluate(state, params)
             metrics = {**metrics, **evaluation}
         metrics = devices.fetch(metrics)
-        run_seconds += time.perf_counter() - started
+        wait = compiling.waited_s - waited
+        run_seconds += time.perf_counter() - started - wait
+        _leave_out(bar, wait)
+        if writes and compiling.done and not was_done:
+            bar.write(f"ctjax: compiled in {compiling.compile_s:.1f} s, of which the run "
+                      f"waited {compiling.waited_s:.1f} s")
         train_log.write([{**w, "phase": phase, **{k: _scalar(v[i]) for k, v in metrics.items()
                                                   if k != "eval_returns"}}
                          for i, w in enumerate(who)])
@@ -243,6 +242,14 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
           f"{compiling.compile_s:.1f} s (waited {compiling.waited_s:.1f} s), "
           f"{summary['timing']['member_steps_per_s']:.0f} member-steps/s; wrote {out}")
     return summary
+
+
+def _leave_out(bar: tqdm, seconds: float) -> None:
+    """Takes ``seconds`` spent waiting for the compiler out of the bar's elapsed time, rate and
+    ETA (as ``tqdm.unpause`` does for the time since its last update)."""
+    if seconds > 0 and not bar.disable:
+        bar.start_t += seconds
+        bar.last_print_t += seconds
 
 
 def _summary(cfg, members, out, health, timing) -> dict:

@@ -117,8 +117,10 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
             full_eval: bool = False, overlap: bool = True) -> dict:
     """Compiles the run's programs for ``cfg`` and runs the init, the warm-up, one learning
     chunk of ``chunk`` steps and one evaluation as ``ctjax.run`` does: each as soon as its
-    program is compiled, so that the warm-up runs while the learning program compiles. With
-    ``overlap=False`` nothing runs before every program is compiled (the run before change 8).
+    program is compiled, so that the warm-up runs while the learning program compiles and the
+    evaluation compiles while the chunk runs (``compile_wait_s`` counts what the chunk did not
+    hide). With ``overlap=False`` nothing runs before every program is compiled (the run
+    before change 8).
 
     The evaluation of a fresh policy ends early (hopper falls within ~20 steps); with
     ``full_eval`` an evaluation whose episodes never terminate is timed too: the cost of
@@ -132,9 +134,10 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
         compiling.wait_all()
     state, init_s = _timed(compiling.get(("init", None)), params)
     (state, _), warmup_s = _timed(compiling.get(("warmup", cfg.train.warmup)), state, params)
-    learn, evaluate = compiling.get(("learn", chunk)), compiling.get(("evaluate", None))
+    learn = compiling.get(("learn", chunk))
     startup_s = time.perf_counter() - started  # until the first learning step can start
     (state, metrics), learn_s = _timed(learn, state, params)
+    evaluate = compiling.get(("evaluate", None))  # compiled beside the chunk, as in a run
     (state, evaluation), eval_s = _timed(evaluate, state, params)
     early_eval = cfg.eval.every / chunk * learn_s + eval_s  # one eval.every span of the run
     full = {}
@@ -184,7 +187,8 @@ def throughput(args) -> None:
             if not _within(args.deadline):
                 print(f"deadline reached; skipped {env} x {members}")
                 continue
-            results.add(measure(_cfg(args, env, args.algo, members), args.chunk,
+            cfg = _cfg(args, env, args.algo, members)
+            results.add(measure(cfg, args.chunk or cfg.eval.every,
                                 full_eval=members in full_eval, overlap=not args.no_overlap))
 
 
@@ -197,7 +201,7 @@ def compile_times(args) -> None:
     for members in [int(m) for m in args.members.split(",")]:
         cfg = _cfg(args, args.env, args.algo, members)
         trainer, sharding, params, like, build_s = _built(cfg)
-        for key in programs.in_lowering_order(_program_keys(cfg, args.chunk)):
+        for key in programs.in_lowering_order(_program_keys(cfg, args.chunk or cfg.eval.every)):
             started = time.perf_counter()
             lowered = programs.lowered_program(trainer, key, like, params, sharding)
             lower_s = time.perf_counter() - started
@@ -220,7 +224,7 @@ def stages(args) -> None:
             print(f"deadline reached; skipped {stage}")
             continue
         with make(cfg, env) as (variant_cfg, trainer):
-            row = measure(variant_cfg, args.chunk, trainer)
+            row = measure(variant_cfg, args.chunk or 1000, trainer)
         results.add({"without": stage, **row})
 
 
@@ -315,7 +319,8 @@ def brax_sac(args) -> None:
     env = envs.brax_environment(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
     seen = []
     started = time.perf_counter()
-    brax_train.train(environment=env, num_timesteps=args.warmup + 2 * args.chunk,
+    epoch_steps = args.chunk or 1000
+    brax_train.train(environment=env, num_timesteps=args.warmup + 2 * epoch_steps,
                      episode_length=1000, num_envs=1, batch_size=256, grad_updates_per_step=1,
                      min_replay_size=args.warmup, max_replay_size=args.steps,
                      learning_rate=3e-4, discounting=0.99, num_evals=3, num_eval_envs=16,
@@ -324,7 +329,7 @@ def brax_sac(args) -> None:
     total_s = time.perf_counter() - started
     epochs = [sps for step, sps in seen if step > 0]  # the first epoch includes its compile
     results.add({"env": cfg.env, "solver": [cfg.physics.iterations, cfg.physics.ls_iterations],
-                 "num_envs": 1, "batch_size": 256, "epoch_steps": args.chunk,
+                 "num_envs": 1, "batch_size": 256, "epoch_steps": epoch_steps,
                  "env_steps_per_s_first_epoch": epochs[0], "env_steps_per_s": epochs[-1],
                  "total_s": round(total_s, 1)})
 
@@ -384,7 +389,9 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=200_000, help="the run length whose "
                         "settings are measured (the buffer holds min(buffer_size, steps))")
     parser.add_argument("--warmup", type=int, default=1000)
-    parser.add_argument("--chunk", type=int, default=1000, help="env steps of learning timed")
+    parser.add_argument("--chunk", type=int, default=None, help="env steps of learning timed "
+                        "(throughput, compile: the run's eval.every, beside which the "
+                        "evaluation compiles; stages, brax: 1000)")
     parser.add_argument("--devices", type=int, default=0)
     parser.add_argument("--full-eval", default="16", help="member counts at which a "
                         "full-length evaluation is timed too")

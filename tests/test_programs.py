@@ -11,9 +11,10 @@ class _Lowered:
     """Stands in for a lowered program; ``compile`` blocks until ``release`` is set."""
 
     def __init__(self, key):
-        self.key, self.release = key, threading.Event()
+        self.key, self.release, self.started = key, threading.Event(), threading.Event()
 
     def compile(self):
+        self.started.set()
         assert self.release.wait(timeout=30)
         return f"executable {self.key}"
 
@@ -62,3 +63,14 @@ def test_programs_already_compiled_are_neither_lowered_nor_waited_for(lowered):
     assert lowered == {} and compiling.missing == [] and compiling.done
     assert compiling.get(("learn", 40)) == "cached"
     assert compiling.waited_s == 0 and compiling.compile_s == 0
+
+
+def test_the_evaluation_compiles_only_once_the_learning_program_has(lowered):
+    compiling = programs.Compiling(None, KEYS, None, None, None, {})
+    for key in [("init", None), ("warmup", 40), ("evaluate", None)]:
+        lowered[key].release.set()
+    assert compiling.get(("warmup", 40)) == "executable ('warmup', 40)"
+    assert not lowered["evaluate", None].started.wait(timeout=0.3)
+    lowered["learn", 40].release.set()
+    assert lowered["evaluate", None].started.wait(timeout=5)
+    compiling.wait_all()
