@@ -7,8 +7,8 @@ run directory) lives in :mod:`ctjax.run`.
 Structure instead of conditionals (DESIGN §2): the warm-up of random actions is its own scan,
 and the policy delay is an inner scan of ``policy_delay`` critic steps followed by one actor
 step. Evaluation is a third program, run by the host after every learning chunk: kept apart, the
-programs (with the init program, a fourth) compile side by side (:mod:`ctjax.programs`) and the
-evaluation is compiled once for every chunk length. When no member uses continuous transitions,
+programs (with the init program, a fourth) compile in background threads while earlier phases
+run (:mod:`ctjax.programs`), and the evaluation is compiled once for every chunk length. When no member uses continuous transitions,
 the discriminator and the temperature are left out of the program altogether.
 """
 
