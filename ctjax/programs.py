@@ -45,7 +45,9 @@ def lowered_program(trainer, key, like, params, sharding):
 
 
 def in_lowering_order(keys) -> list:
-    return sorted(keys, key=lambda key: (LOWERING_ORDER.index(key[0]), str(key)))
+    """``keys`` by ``LOWERING_ORDER``; of two learning programs the longer first, since every
+    chunk of a run but the last has the longest length (``eval.every``)."""
+    return sorted(keys, key=lambda key: (LOWERING_ORDER.index(key[0]), -(key[1] or 0)))
 
 
 def _compiled_at(lowered, after: Future | None = None) -> tuple:

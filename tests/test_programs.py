@@ -43,6 +43,12 @@ def test_programs_are_lowered_learning_first_and_evaluation_last(lowered):
     compiling.wait_all()
 
 
+def test_a_longer_learning_chunk_the_run_needs_first_is_lowered_first():
+    keys = {("learn", 5000), ("learn", 10000), ("learn", 300), ("init", None)}
+    assert programs.in_lowering_order(keys) == [("learn", 10000), ("learn", 5000),
+                                                 ("learn", 300), ("init", None)]
+
+
 def test_a_program_is_ready_while_the_learning_program_still_compiles(lowered):
     ready = {}
     compiling = programs.Compiling(None, KEYS, None, None, None, ready)
