@@ -125,11 +125,17 @@ def _scalar(value) -> float | int:
     return round(value, 6) if isinstance(value, float) else value
 
 
+def program_config(cfg: Config) -> Config:
+    """``cfg`` without the settings no program depends on: the seed (data), the run directory
+    and when checkpoints are taken."""
+    return dataclasses.replace(cfg, seed=0, out="", checkpoint=configuration.CheckpointConfig())
+
+
 @functools.lru_cache(maxsize=4)
 def _programs(static: Config, members: int):
-    """The trainer, the member sharding and a cache of its compiled programs for one config;
-    runs in one process that differ only in seed or run directory (a notebook's, a test's)
-    reuse them."""
+    """The trainer, the member sharding and a cache of its compiled programs for one
+    :func:`program_config`; runs in one process that differ only in what it leaves out (a
+    notebook's, a test's) reuse them."""
     return make_trainer(static), devices.member_sharding(members, static.devices), {}
 
 
@@ -138,8 +144,7 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     """Trains every member of ``cfg`` and writes the run directory; returns the summary, or
     None when ``stop_after`` stopped the run early."""
     members = expand(cfg)
-    trainer, sharding, compiled = _programs(dataclasses.replace(cfg, seed=0, out=""),
-                                            len(members))
+    trainer, sharding, compiled = _programs(program_config(cfg), len(members))
     params, like = programs.placed(trainer, members, sharding)
     out = Path(cfg.out)
     identity = checkpoint.identity(cfg, len(members), like)

@@ -1,10 +1,11 @@
-"""Background compilation: a program can run while the others still compile."""
+"""Background compilation: a program can run while the others still compile; runs of the
+same programs in one process share them."""
 
 import threading
 
 import pytest
 
-from ctjax import programs
+from ctjax import config, programs, run
 
 
 class _Lowered:
@@ -80,3 +81,13 @@ def test_the_evaluation_compiles_only_once_the_learning_program_has(lowered):
     lowered["learn", 40].release.set()
     assert lowered["evaluate", None].started.wait(timeout=5)
     compiling.wait_all()
+
+
+def test_runs_that_differ_in_seed_directory_or_checkpoints_share_their_programs():
+    base = ["env=hopper", "seeds=2", "steps=120", "train.warmup=40", "train.batch_size=16"]
+    same = [config.parse([*base, "seed=3", "out=a"]),
+            config.parse([*base, "seed=4", "out=b", "checkpoint.every=40", "checkpoint.keep=1"])]
+    assert run.program_config(same[0]) == run.program_config(same[1])
+    for other in (["steps=160"], ["eval.every=40"], ["train.hidden_size=16"]):
+        assert run.program_config(config.parse([*base, "out=a", *other])) != run.program_config(
+            same[0]), other
