@@ -11,7 +11,10 @@ import pytest
 
 from ctjax.envs import Env, EnvState, StepOutput, autoreset
 
-# Tests run few steps, so XLA's CPU backend need not optimise much: a quarter less compile time.
+# Tests run few steps, so XLA's CPU backend need not optimise much. A fresh tiny hopper run
+# compiles in 53 s at level 0, 65 s at level 1 and 81 s at the default (2 cores); level 0's MJX
+# steps run 50 times slower (14 s against 0.3 s for a tiny run's chunks), which the tests that
+# repeat runs pay, so level 1 took the suite from 9:24 to 9:30 (one run each): a wash.
 # Set before any backend starts; subprocesses of the tests inherit it.
 os.environ["XLA_FLAGS"] = " ".join(filter(None, [os.environ.get("XLA_FLAGS"),
                                                  "--xla_backend_optimization_level=0"]))
