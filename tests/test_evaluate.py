@@ -48,13 +48,13 @@ def test_each_episode_counts_its_rewards_until_it_falls_or_its_time_runs_out():
     assert min(steps) < LENGTH and max(steps) == LENGTH and len(set(steps)) > 2, steps
 
 
-def test_the_evaluation_stops_at_the_episode_length_even_if_the_env_never_ends_an_episode():
-    endless = toy_env(episode_length=10 * LENGTH)._replace(episode_length=LENGTH)
-    evaluate = make_evaluate(endless, _act, EPISODES)
+def test_the_evaluation_stops_at_its_episode_length_even_if_the_env_would_run_on():
+    runs_on = toy_env(episode_length=10 * LENGTH)._replace(episode_length=LENGTH)
+    evaluate = make_evaluate(runs_on, _act, EPISODES)
     gain, key = 0.1, jax.random.PRNGKey(1)  # a weak push: no episode leaves the box
     returns = np.asarray(jax.jit(evaluate)(jnp.array(gain), key))
 
-    start = np.asarray(jax.vmap(endless.reset)(jax.random.split(key, EPISODES)).obs, np.float64)
+    start = np.asarray(jax.vmap(runs_on.reset)(jax.random.split(key, EPISODES)).obs, np.float64)
     expected, taken = _numpy_rollout(gain, start)
     assert set(taken) == {LENGTH}
     np.testing.assert_allclose(returns, expected, rtol=1e-5)
