@@ -1,4 +1,4 @@
-# NOT RUN YET (sessions 8 to 11 had no machine for it): the GPU check of change 9, d1a7f7a beside f1d9d84,
+# NOT RUN YET (sessions 8 to 12 had no machine for it): the GPU check of change 9, d1a7f7a beside f1d9d84,
 # with the prediction in NOTES.md (change 9). Before it, on the CPU machine:
 #   mkdir -p probe/base && git archive f1d9d84 ctjax experiments/bench.py | tar -x -C probe/base
 # then run it from the repository root after the wheel install line and
