@@ -1,0 +1,80 @@
+"""The policies of a finished run evaluated under other MJX solver settings.
+
+A run trained with a cheap solver setting learns in that setting's physics; whether its
+policies also hold up in the model's own setting is what decides if the cheap setting may be
+a default. This restores the newest checkpoint of ``RUN_DIR`` and evaluates every member's
+deterministic policy under each setting of ``--settings`` (``ITERxLS``, or ``xml`` for the
+model's own), with the same evaluation keys for every setting, so that the rows are paired
+episode for episode. One JSON file: the provenance (as ``bench.py``), then per setting and
+member the returns of ``--episodes`` episodes.
+
+    python experiments/solver_returns.py runs/hopper-1x4 --settings 1x4,2x6,xml --out F.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+from pathlib import Path
+
+import jax
+import numpy as np
+
+from bench import provenance
+from ctjax import checkpoint, devices, envs, programs
+from ctjax.members import expand
+from ctjax.run import program_config, resumed_config
+from ctjax.train import make_trainer
+
+
+def evaluate_under(run_dir: Path, setting: tuple[int, int], episodes: int) -> dict:
+    """``{member: returns [episodes]}`` of the run's newest checkpoint under ``setting``."""
+    cfg = resumed_config(run_dir, [])
+    physics = dataclasses.replace(cfg.physics, iterations=setting[0], ls_iterations=setting[1])
+    cfg = dataclasses.replace(cfg, physics=physics,
+                              eval=dataclasses.replace(cfg.eval, episodes=episodes))
+    members = expand(cfg)
+    trainer = make_trainer(program_config(cfg))
+    sharding = devices.member_sharding(len(members), cfg.devices)
+    params, like = programs.placed(trainer, members, sharding)
+    state, meta = checkpoint.restore(run_dir, like, checkpoint.identity(cfg, len(members), like))
+    _, out = jax.jit(jax.vmap(trainer.evaluate))(state, params)
+    returns = np.asarray(devices.fetch(out["eval_returns"]))
+    return {"step": meta["step"], "returns": returns.astype(np.float64).round(3).tolist(),
+            "members": [{"member": m.index, "seed": m.seed, "variant": m.variant}
+                        for m in members]}
+
+
+def parse_setting(text: str, env: str) -> tuple[int, int]:
+    if text == "xml":
+        from brax import envs as brax_envs
+
+        options = brax_envs.get_environment(envs.BRAX_NAMES[env], backend="mjx").sys.opt
+        return int(options.iterations), int(options.ls_iterations)
+    iterations, _, ls = text.partition("x")
+    return int(iterations), int(ls)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("run_dir", type=Path)
+    parser.add_argument("--settings", default="xml")
+    parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--out", type=Path, required=True)
+    args = parser.parse_args()
+    env = resumed_config(args.run_dir, []).env
+    rows = []
+    for text in args.settings.split(","):
+        setting = parse_setting(text, env)
+        row = {"setting": text, "iterations": setting[0], "ls_iterations": setting[1],
+               **evaluate_under(args.run_dir, setting, args.episodes)}
+        mean = float(np.mean(row["returns"]))
+        print(f"{args.run_dir} under {text} {setting}: mean return {mean:.1f}", flush=True)
+        rows.append(row)
+        args.out.write_text(json.dumps({**provenance(), "run_dir": str(args.run_dir),
+                                        "episodes": args.episodes, "rows": rows}) + "\n")
+
+
+if __name__ == "__main__":
+    main()
