@@ -1,5 +1,5 @@
 """Member-steps/s against the member count, one line per env, algo, card and commit over the
-``throughput-*.json`` files of a results directory (learning only; the mean where several rows
+``throughput-*.json`` and ``change9-check-*.json`` files of a results directory (learning only; the mean where several rows
 have one member count), the rows that timed a full-length evaluation as squares (learning with a 10-episode, 1000-step evaluation every
 5000 steps), and Brax's SAC as a cross when ``brax-sac-*.json`` is there. Writes
 ``throughput.png`` into the directory.
@@ -27,7 +27,8 @@ def main() -> None:
 
     figure, axes = plt.subplots(figsize=(10, 4.4))
     curves, cards = {}, set()
-    for path in sorted(args.results.glob("throughput-*.json")):
+    paths = [*args.results.glob("throughput-*.json"), *args.results.glob("change9-check-*.json")]
+    for path in sorted(paths):
         data = json.loads(path.read_text())
         cards.add(f'{data["card"]}, commit {data["commit"]}, {data["date"][:10]}')
         for row in data["rows"]:
