@@ -334,20 +334,28 @@ def brax_sac(args) -> None:
                  "total_s": round(total_s, 1)})
 
 
+def solver_setting(text: str, env: str) -> tuple[int, int]:
+    """``(iterations, ls_iterations)`` of a setting written ``ITERxLS``, or ``xml``: the
+    model's own."""
+    if text != "xml":
+        iterations, ls = text.split("x")
+        return int(iterations), int(ls)
+    from brax import envs as brax_envs
+
+    options = brax_envs.get_environment(envs.BRAX_NAMES[env], backend="mjx").sys.opt
+    return int(options.iterations), int(options.ls_iterations)
+
+
 def solver(args) -> None:
     """Per env and solver setting: ms per step of 256 envs, non-finite rate and the mean reward
     of a random policy over 256 envs x 1000 steps (same actions and resets for every setting)."""
-    from brax import envs as brax_envs
-
     results = Results(args.out, "solver", args)
     for name in args.env.split(","):
-        raw = brax_envs.get_environment(envs.BRAX_NAMES[name], backend="mjx").sys.opt
         for setting in args.settings.split(","):
             if not _within(args.deadline):
                 print(f"deadline reached; skipped {name} {setting}")
                 continue
-            iterations, ls = ((int(raw.iterations), int(raw.ls_iterations)) if setting == "xml"
-                              else map(int, setting.split("x")))
+            iterations, ls = solver_setting(setting, name)
             env = envs.make_env(name, iterations, ls)
             rollout = jax.jit(partial(_random_rollout, env, args.envs, args.rollout))
             started = time.perf_counter()

@@ -21,16 +21,17 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from bench import provenance
-from ctjax import checkpoint, devices, envs, programs
+from bench import provenance, solver_setting
+from ctjax import checkpoint, devices, programs
+from ctjax.config import Config
 from ctjax.members import expand
 from ctjax.run import program_config, resumed_config
 from ctjax.train import make_trainer
 
 
-def evaluate_under(run_dir: Path, setting: tuple[int, int], episodes: int) -> dict:
-    """``{member: returns [episodes]}`` of the run's newest checkpoint under ``setting``."""
-    cfg = resumed_config(run_dir, [])
+def evaluate_under(run_dir: Path, cfg: Config, setting: tuple[int, int], episodes: int) -> dict:
+    """The returns ``[members, episodes]`` of the newest checkpoint of ``run_dir`` (whose
+    config is ``cfg``) under ``setting``, with its step and members."""
     physics = dataclasses.replace(cfg.physics, iterations=setting[0], ls_iterations=setting[1])
     cfg = dataclasses.replace(cfg, physics=physics,
                               eval=dataclasses.replace(cfg.eval, episodes=episodes))
@@ -46,16 +47,6 @@ def evaluate_under(run_dir: Path, setting: tuple[int, int], episodes: int) -> di
                         for m in members]}
 
 
-def parse_setting(text: str, env: str) -> tuple[int, int]:
-    if text == "xml":
-        from brax import envs as brax_envs
-
-        options = brax_envs.get_environment(envs.BRAX_NAMES[env], backend="mjx").sys.opt
-        return int(options.iterations), int(options.ls_iterations)
-    iterations, _, ls = text.partition("x")
-    return int(iterations), int(ls)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("run_dir", type=Path)
@@ -63,12 +54,12 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=10)
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args()
-    env = resumed_config(args.run_dir, []).env
+    cfg = resumed_config(args.run_dir, [])
     rows = []
     for text in args.settings.split(","):
-        setting = parse_setting(text, env)
+        setting = solver_setting(text, cfg.env)
         row = {"setting": text, "iterations": setting[0], "ls_iterations": setting[1],
-               **evaluate_under(args.run_dir, setting, args.episodes)}
+               **evaluate_under(args.run_dir, cfg, setting, args.episodes)}
         mean = float(np.mean(row["returns"]))
         print(f"{args.run_dir} under {text} {setting}: mean return {mean:.1f}", flush=True)
         rows.append(row)
