@@ -1,7 +1,8 @@
 """Member-steps/s against the member count, one line per env, algo, card and commit over the
-``throughput-*.json`` and ``change9-check-*.json`` files of a results directory (learning only; the mean where several rows
-have one member count), the rows that timed a full-length evaluation as squares (learning with a 10-episode, 1000-step evaluation every
-5000 steps), and Brax's SAC as a cross when ``brax-sac-*.json`` is there. Writes
+``throughput-*.json`` and ``change9-check-*.json`` files of a results directory (learning
+only; the mean where several rows have one member count), the rows that timed a full-length
+evaluation as squares (learning with a 10-episode, 1000-step evaluation every 5000 steps), and
+Brax's SAC as a cross when ``brax-sac-*.json`` is there. Writes
 ``throughput.png`` into the directory.
 
     python experiments/plot_bench.py experiments/results/bench [--out FILE]

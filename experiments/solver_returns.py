@@ -21,12 +21,11 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from bench import provenance, solver_setting
-from ctjax import checkpoint, devices, programs
+from bench import _built, provenance, solver_setting
+from ctjax import checkpoint, devices
 from ctjax.config import Config
 from ctjax.members import expand
-from ctjax.run import program_config, resumed_config
-from ctjax.train import make_trainer
+from ctjax.run import resumed_config
 
 
 def evaluate_under(run_dir: Path, cfg: Config, setting: tuple[int, int], episodes: int) -> dict:
@@ -36,9 +35,7 @@ def evaluate_under(run_dir: Path, cfg: Config, setting: tuple[int, int], episode
     cfg = dataclasses.replace(cfg, physics=physics,
                               eval=dataclasses.replace(cfg.eval, episodes=episodes))
     members = expand(cfg)
-    trainer = make_trainer(program_config(cfg))
-    sharding = devices.member_sharding(len(members), cfg.devices)
-    params, like = programs.placed(trainer, members, sharding)
+    trainer, _, params, like, _ = _built(cfg)
     state, meta = checkpoint.restore(run_dir, like, checkpoint.identity(cfg, len(members), like))
     _, out = jax.jit(jax.vmap(trainer.evaluate))(state, params)
     returns = np.asarray(devices.fetch(out["eval_returns"]))
