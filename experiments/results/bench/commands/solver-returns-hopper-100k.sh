@@ -6,11 +6,12 @@
 # checkpoint is evaluated either way (its step is in the JSON); `bash THIS 2` on the same warm
 # machine resumes an unfinished run and evaluates again. Run from the repository root after the
 # wheel install line and `export CTJAX_COMMIT=<commit> PYTHONUNBUFFERED=1`, as `bash THIS 1`.
-# STEPS and SEEDS (default 100000 and 8) are there to test it on the CPU machine.
+# STEPS, SEEDS (default 100000 and 8) and EXTRA (more overrides) are there to test it on the CPU
+# machine.
 S=$(date +%s)
 export XLA_PYTHON_CLIENT_MEM_FRACTION=0.3  # two processes share the card
 C="env=hopper algo=sac seeds=${SEEDS:-8} steps=${STEPS:-100000} eval.every=20000"
-C="$C checkpoint.every=20000 checkpoint.keep=1"
+C="$C checkpoint.every=20000 checkpoint.keep=1 ${EXTRA:-}"
 mkdir -p runs
 for s in 2x6 1x4; do
   ( d=runs/hopper-sac-$s
