@@ -1,3 +1,4 @@
+# NOT RUN ON A GPU YET (session 15 got no machine in eighteen calls).
 # Hopper SAC at 100k steps with the solver at (2, 6) and at (1, 4), the two runs side by side on
 # one GPU (two processes, so neither run's speed is a benchmark), then each run's policies
 # evaluated under the model's own (4, 50) and their own setting with

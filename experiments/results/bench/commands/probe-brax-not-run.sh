@@ -1,5 +1,6 @@
-# Session 15 (2026-12-17): with too little device time left for the hopper solver check
-# (solver-returns-hopper-100k.sh), one command of about 330 s: the startup probe of sessions
+# NOT RUN ON A GPU YET (session 15 got no machine). Written in session 15 (2026-12-17) for when
+# too little device time was left for the hopper solver check
+# (solver-returns-hopper-100k-not-run.sh), one command of about 330 s: the startup probe of sessions
 # 9-10, each mode in a fresh process at 16 members, then ctjax SAC+c.t. at 16 members and
 # Brax's own SAC beside it on the same card. Run from the repository root after the wheel
 # install line and `export CTJAX_COMMIT=<commit> PYTHONUNBUFFERED=1`. Nothing here uses a
