@@ -1,10 +1,10 @@
 # NOT RUN ON A GPU YET (session 15 got no machine). Written in session 15 (2026-12-17) for when
-# too little device time was left for the hopper solver check
-# (solver-returns-hopper-100k-not-run.sh), one command of about 330 s: the startup probe of sessions
-# 9-10, each mode in a fresh process at 16 members, then ctjax SAC+c.t. at 16 members and
-# Brax's own SAC beside it on the same card. Run from the repository root after the wheel
-# install line and `export CTJAX_COMMIT=<commit> PYTHONUNBUFFERED=1`. Nothing here uses a
-# compilation cache, so the order leaves every compile cold.
+# too little device time was left for the hopper solver check (its 100k command beside this
+# one): one command of about 330 s, the startup probe of sessions 9-10, each mode in a fresh
+# process at 16 members, then ctjax SAC+c.t. at 16 members and Brax's own SAC beside it on the
+# same card. Run from the repository root after the wheel install line and
+# `export CTJAX_COMMIT=<commit> PYTHONUNBUFFERED=1`. Nothing here uses a compilation cache, so
+# every compile is cold. Checked with `bash -n` only.
 S=$(date +%s); B="python3 experiments/bench.py"
 P=experiments/results/bench/commands/startup-probe-not-run.py
 f() { grep -v "Warn\|warn\|warp\|cuda_timer"; }
