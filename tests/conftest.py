@@ -27,8 +27,10 @@ jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
 jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
 
 # The settings of every tiny end-to-end run: small networks, a short warm-up and two chunks.
+# Episodes are cut at 20 steps: at this XLA level an MJX step costs about 50 ms, and an
+# evaluation of a barely trained policy ran about 60 steps (3.5 s, 7 s of a 13 s run).
 TINY = ["steps=120", "train.warmup=40", "eval.every=40", "train.batch_size=16",
-        "train.hidden_size=16", "eval.episodes=2"]
+        "train.hidden_size=16", "eval.episodes=2", "physics.episode_length=20"]
 
 
 def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7) -> Env:
