@@ -1,10 +1,11 @@
-# NOT RUN ON A GPU YET (session 15 got no machine). Written in session 15 (2026-12-17) for when
-# too little device time was left for the hopper solver check (its 100k command beside this
-# one): one command of about 330 s, the startup probe of sessions 9-10, each mode in a fresh
-# process at 16 members, then ctjax SAC+c.t. at 16 members and Brax's own SAC beside it on the
-# same card. Run from the repository root after the wheel install line and
+# NOT RUN ON A GPU YET (sessions 15 and 16 got no machine). Written in session 15 (2026-12-17)
+# for when too little device time was left for the hopper solver check (its 100k command
+# beside this one): one command of about 330 s, the startup probe of sessions 9-10, each mode
+# in a fresh process at 16 members, then ctjax SAC+c.t. at 16 members and Brax's own SAC
+# beside it on the same card. Run from the repository root after the wheel install line and
 # `export CTJAX_COMMIT=<commit> PYTHONUNBUFFERED=1`. Nothing here uses a compilation cache, so
-# every compile is cold. Checked with `bash -n` only.
+# every compile is cold. Checked with `bash -n`; its probe script alone ran on the CPU machine
+# in session 16 (`run` mode, 2 members).
 S=$(date +%s); B="python3 experiments/bench.py"
 P=experiments/results/bench/commands/startup-probe-not-run.py
 f() { grep -v "Warn\|warn\|warp\|cuda_timer"; }

@@ -1,5 +1,6 @@
-# NOT RUN ON A GPU YET (session 15 got no machine in eighteen calls). Tested with `bash THIS 1` on
-# the CPU machine: STEPS=1200 SEEDS=1, train.warmup=300 and 600-step chunks, LIMIT=420.
+# NOT RUN ON A GPU YET (sessions 15 and 16 got no machine in eighteen and nineteen calls).
+# Tested with `bash THIS 1` on the CPU machine: STEPS=1200 SEEDS=1, train.warmup=300 and
+# 600-step chunks, LIMIT=420.
 # Hopper SAC at 100k steps with the solver at (2, 6) and at (1, 4), the two runs side by side on
 # one GPU (two processes, so neither run's speed is a benchmark), then each run's policies
 # evaluated under the model's own (4, 50) and their own setting with
