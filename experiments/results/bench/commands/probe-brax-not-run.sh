@@ -1,4 +1,4 @@
-# NOT RUN ON A GPU YET (sessions 15 and 16 got no machine). Written in session 15 (2026-12-17)
+# NOT RUN ON A GPU YET (sessions 15-17 got no machine). Written in session 15 (2026-12-17)
 # for when too little device time was left for the hopper solver check (its 100k command
 # beside this one): one command of about 330 s, the startup probe of sessions 9-10, each mode
 # in a fresh process at 16 members, then ctjax SAC+c.t. at 16 members and Brax's own SAC

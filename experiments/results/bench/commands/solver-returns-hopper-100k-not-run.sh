@@ -1,4 +1,4 @@
-# NOT RUN ON A GPU YET (sessions 15 and 16 got no machine in eighteen and nineteen calls).
+# NOT RUN ON A GPU YET (sessions 15, 16 and 17 got no machine in 18, 19 and 15 calls).
 # Tested with `bash THIS 1` on the CPU machine: STEPS=1200 SEEDS=1, train.warmup=300 and
 # 600-step chunks, LIMIT=420.
 # Hopper SAC at 100k steps with the solver at (2, 6) and at (1, 4), the two runs side by side on
