@@ -1,7 +1,10 @@
-"""NOT RUN ON A GPU YET (sessions 9 and 10 got no machine): where a run's startup goes, thread
-by thread and XLA pass by pass. Run on the CPU machine only to test it (2 members there).
+"""Where a run's startup goes, thread by thread and XLA pass by pass. Written in session 10,
+tested on the CPU machine (2 members); first ran on a GPU in session 18 (2026-12-17, one
+NVIDIA H200, commit a5f452c, as `commands/startup-probe-not-run.py` inside
+`session18-probe-brax.sh`; renamed after the run; results
+`startup-probe-{alone,run}-a5f452c-h200.json`, NOTES "Session 18").
 
-    python experiments/results/bench/commands/startup-probe-not-run.py MODE OUT [MEMBERS]
+    python experiments/results/bench/commands/startup-probe.py MODE OUT [MEMBERS]
 
 from the repository root, after the wheel install line. MODE ``alone``: the learning program
 lowered and compiled with nothing beside it, under jax.profiler (no Python tracer); its
