@@ -92,29 +92,22 @@ def _entries(run_dir):
     return os.listdir(directory) if directory.is_dir() else []
 
 
-def test_kill_9_during_training_loses_only_the_steps_since_the_checkpoint(hopper_run, tmp_path):
-    out, argv = hopper_run
-    killed = tmp_path / "killed"
-    process = _spawn([*argv, f"out={killed}"])
-    assert _kill_when(process, lambda: checkpoint.latest(killed) is not None)
-    step = checkpoint.latest(killed)
-    assert step is not None and step < 120
-    assert run.main([f"resume={killed}"]) == 0
-    assert _logs(killed) == _logs(out)
-
-
-def test_kill_9_during_a_checkpoint_write_keeps_the_previous_one(hopper_run, tmp_path):
+def test_kill_9_during_a_checkpoint_write_loses_only_the_steps_since_the_one_before(
+        hopper_run, tmp_path):
+    # One SIGKILL for both crashes: a kill while only training runs leaves these files less the
+    # half-written directory, and a second killed process would add about 90 s to the suite.
     out, argv = hopper_run
     killed = tmp_path / "mid_write"
     process = _spawn([*argv, f"out={killed}"])
 
-    def writing_the_second():
+    def writing_a_later_one():
         names = _entries(killed)
         return any(n.isdigit() for n in names) and any("tmp" in n for n in names)
 
-    assert _kill_when(process, writing_the_second)
+    assert _kill_when(process, writing_a_later_one)
     assert any("tmp" in n for n in _entries(killed))  # the write was cut short
-    assert checkpoint.latest(killed) is not None
+    step = checkpoint.latest(killed)
+    assert step is not None and step < 120
     assert run.main([f"resume={killed}"]) == 0
     assert _logs(killed) == _logs(out)
 

@@ -13,6 +13,8 @@ import pytest
 from ctjax import devices
 from ctjax.config import ConfigError
 
+pytestmark = pytest.mark.xdist_group("multidevice")  # one worker runs the 4-device process once
+
 
 def _rows(path):
     with open(path, newline="") as file:

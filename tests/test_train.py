@@ -1,13 +1,17 @@
-"""Whole-program behaviour on MJX hopper: member independence and learning."""
+"""Whole-program behaviour: member independence (MJX hopper, and the toy env for another
+member count) and learning on hopper."""
 
 import csv
+import functools
 import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
-from ctjax import run
+from ctjax import run, train
+from tests.conftest import toy_env
 
 
 def _rows(path):
@@ -22,15 +26,24 @@ def _by_seed(rows, seed):
 
 @pytest.mark.xdist_group("hopper_run")
 def test_a_member_depends_only_on_its_seed(hopper_run, tiny_args, tmp_path):
-    for name, seeds in [("b", "seeds=2"), ("solo", "seeds=1")]:
-        assert run.main(tiny_args("env=hopper", "algo=sac_ct", seeds, "seed=1", out=name)) == 0
+    assert run.main(tiny_args("env=hopper", "algo=sac_ct", "seeds=2", "seed=1", out="b")) == 0
     first = _by_seed(_rows(hopper_run[0] / "eval.csv"), 1)  # member 1 of seeds 0, 1
     second = _by_seed(_rows(tmp_path / "b" / "eval.csv"), 1)  # member 0 of seeds 1, 2
     assert first == second and len(first) == 2
 
-    solo = _by_seed(_rows(tmp_path / "solo" / "eval.csv"), 1)
-    assert abs(float(solo[0]["return_mean"]) - float(first[0]["return_mean"])) <= 1e-3 * max(
-        1.0, abs(float(first[0]["return_mean"])))
+
+def test_another_member_count_agrees_at_the_first_evaluation(tiny_args, tmp_path, monkeypatch):
+    # The toy env: another member count compiles every program afresh, which for MJX would
+    # double this test's time, and the question is the members' vmap, not the physics.
+    monkeypatch.setattr(run, "make_trainer", lambda cfg: train.make_trainer(cfg, env=toy_env()))
+    monkeypatch.setattr(run, "_programs", functools.lru_cache(maxsize=4)(run._programs.__wrapped__))
+    for name, seeds, seed in [("pair", "seeds=2", "seed=0"), ("solo", "seeds=1", "seed=1")]:
+        assert run.main(tiny_args("algo=sac_ct", seeds, seed, "steps=80", out=name)) == 0
+    pair = _rows(tmp_path / "pair" / "eval.csv")
+    zero, one = (float(_by_seed(pair, s)[0]["return_mean"]) for s in (0, 1))  # members 0, 1
+    solo = _by_seed(_rows(tmp_path / "solo" / "eval.csv"), 1)  # member 0 of one
+    assert len(solo) == 1 and zero != one
+    np.testing.assert_allclose(float(solo[0]["return_mean"]), one, rtol=1e-3, atol=1e-6)
 
 
 def test_sac_and_sac_ct_beat_the_random_policy_on_hopper(tmp_path):
