@@ -11,13 +11,15 @@ import pytest
 
 from ctjax.envs import Env, EnvState, StepOutput, autoreset
 
-# Tests run few steps, so XLA's CPU backend need not optimise much. A fresh tiny hopper run
-# compiles in 53 s at level 0, 65 s at level 1 and 81 s at the default (2 cores); level 0's MJX
-# steps run 50 times slower (14 s against 0.3 s for a tiny run's chunks), which the tests that
-# repeat runs pay, so level 1 took the suite from 9:24 to 9:30 (one run each): a wash.
-# Set before any backend starts; subprocesses of the tests inherit it.
+# Tests run few steps, so XLA's CPU backend need not optimise much: optimisation level 0, and
+# fusions compiled by the older loop emitters. A fresh tiny hopper run (2 cores, jax 0.10)
+# compiled in 103 s at level 0 and then ran 13 member-steps/s; with the older emitters too, in
+# 61 s and at 291 member-steps/s (at the default level with them, 113 s and 351). Set before
+# any backend starts; subprocesses of the tests inherit it. XLA stops at a flag it does not
+# know, so a jax that drops either fails here first.
 os.environ["XLA_FLAGS"] = " ".join(filter(None, [os.environ.get("XLA_FLAGS"),
-                                                 "--xla_backend_optimization_level=0"]))
+                                                 "--xla_backend_optimization_level=0",
+                                                 "--xla_cpu_use_fusion_emitters=false"]))
 
 # Tests that build the same program (same env, shapes and settings; seeds are data) share its
 # compiled form across tests and xdist workers instead of compiling MJX again.
@@ -27,8 +29,8 @@ jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
 jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
 
 # The settings of every tiny end-to-end run: small networks, a short warm-up and two chunks.
-# Episodes are cut at 20 steps: at this XLA level an MJX step costs about 50 ms, and an
-# evaluation of a barely trained policy ran about 60 steps (3.5 s, 7 s of a 13 s run).
+# Episodes are cut at 20 steps: at level 0 with the newer emitters an MJX step cost about 50 ms,
+# and an evaluation of a barely trained policy ran about 60 steps (3.5 s, 7 s of a 13 s run).
 TINY = ["steps=120", "train.warmup=40", "eval.every=40", "train.batch_size=16",
         "train.hidden_size=16", "eval.episodes=2", "physics.episode_length=20"]
 
