@@ -9,6 +9,7 @@ import jax
 import jax.numpy as jnp
 import pytest
 
+from ctjax import train
 from ctjax.envs import Env, EnvState, StepOutput, autoreset
 
 # Tests run few steps, so XLA's CPU backend need not optimise much: optimisation level 0, and
@@ -60,6 +61,12 @@ def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7) ->
     return Env(name="toy", obs_size=obs_size, action_size=action_size,
                episode_length=episode_length, reset=reset, advance=advance,
                step=autoreset(reset, advance))
+
+
+def toy_trainer(cfg):
+    """``train.make_trainer`` on the toy env: patched over ``run.make_trainer``, a run's
+    programs leave MJX out."""
+    return train.make_trainer(cfg, env=toy_env())
 
 
 @pytest.fixture(scope="session")

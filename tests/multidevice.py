@@ -14,11 +14,11 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from ctjax import config, programs, run, train
+from ctjax import config, programs, run
 from ctjax.members import expand
-from tests.conftest import TINY, toy_env
+from tests.conftest import TINY, toy_trainer
 
-run.make_trainer = lambda cfg: train.make_trainer(cfg, env=toy_env())
+run.make_trainer = toy_trainer
 
 
 def initial_states_identical(argv: list[str]) -> bool:

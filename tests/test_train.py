@@ -10,8 +10,8 @@ import sys
 import numpy as np
 import pytest
 
-from ctjax import run, train
-from tests.conftest import toy_env
+from ctjax import run
+from tests.conftest import toy_trainer
 
 
 def _rows(path):
@@ -35,7 +35,7 @@ def test_a_member_depends_only_on_its_seed(hopper_run, tiny_args, tmp_path):
 def test_another_member_count_agrees_at_the_first_evaluation(tiny_args, tmp_path, monkeypatch):
     # The toy env: the question is the members' vmap, not the physics, and a one-member hopper
     # run would compile every MJX program afresh (about 110 s of the suite).
-    monkeypatch.setattr(run, "make_trainer", lambda cfg: train.make_trainer(cfg, env=toy_env()))
+    monkeypatch.setattr(run, "make_trainer", toy_trainer)
     monkeypatch.setattr(run, "_programs", functools.lru_cache(maxsize=4)(run._programs.__wrapped__))
     for name, seeds, seed in [("pair", "seeds=2", "seed=0"), ("solo", "seeds=1", "seed=1")]:
         assert run.main(tiny_args("algo=sac_ct", seeds, seed, "steps=80", out=name)) == 0
