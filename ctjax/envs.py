@@ -8,7 +8,9 @@ What the wrapper adds to Brax's environments (DESIGN §1, §3):
 - a non-finite physics state ends the episode, is counted, and is flagged ``finite=False`` so
   that the caller keeps it out of the replay buffer;
 - the MJX solver's ``iterations`` and ``ls_iterations`` are set per env;
-- a reset computes positions and velocities only (``kinematic_init``), not a full forward pass.
+- the state carried from step to step is MJX's persistent state only (``Physics``), not the
+  whole ``mjx.Data``: every other field is recomputed by the next ``mjx.step``;
+- a reset computes body positions only (``kinematic_init``), not a full forward pass.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import chex
 import jax
 import jax.numpy as jnp
 from brax.base import Motion, Transform
+from brax.envs.base import State as BraxState
 from brax.mjx import pipeline as brax_pipeline
 from flax import struct
 from mujoco import mjx
@@ -29,8 +32,43 @@ BRAX_NAMES = {"hopper": "hopper", "walker": "walker2d", "ant": "ant", "cheetah":
 
 
 @struct.dataclass
+class Physics:
+    """What of an MJX state outlives a step. ``mjx.step`` derives every other field of
+    ``mjx.Data`` (frames, inertias, contacts, constraints, forces) from these and the control;
+    the body frames of the last forward pass are kept because Brax's tasks read the previous
+    step's torso position for the forward reward."""
+    qpos: jax.Array  # [nq]
+    qvel: jax.Array  # [nv]
+    act: jax.Array  # [na] actuator activations (empty for these tasks)
+    qacc_warmstart: jax.Array  # [nv] the constraint solver's starting point
+    time: jax.Array  # float32 simulated seconds
+    x: Transform  # frames of bodies 1..nbody-1: pos [nbody-1, 3], rot [nbody-1, 4]
+
+
+def carried(pipeline_state) -> Physics:
+    """The persistent part of a Brax MJX pipeline state."""
+    return Physics(qpos=pipeline_state.qpos, qvel=pipeline_state.qvel, act=pipeline_state.act,
+                   qacc_warmstart=pipeline_state.qacc_warmstart, time=pipeline_state.time,
+                   x=pipeline_state.x)
+
+
+def pipeline_state(sys, physics: Physics):
+    """A Brax MJX pipeline state holding ``physics``; its derived fields are ``mjx.make_data``'s
+    zeros (``xd`` too), which the next ``mjx.step`` overwrites before anything reads them."""
+    data = mjx.make_data(sys).replace(qpos=physics.qpos, qvel=physics.qvel, act=physics.act,
+                                      qacc_warmstart=physics.qacc_warmstart, time=physics.time)
+    fields = dict(data.__dict__)
+    # Brax's State holds Brax's Contact type; make_data's empty contacts, reformatted.
+    contact = data._impl.contact if hasattr(data, "_impl") else data.contact
+    fields["contact"] = brax_pipeline._reformat_contact(sys, contact)
+    still = jnp.zeros_like(physics.x.pos)
+    return brax_pipeline.State(q=data.qpos, qd=data.qvel, x=physics.x,
+                               xd=Motion(vel=still, ang=still), **fields)
+
+
+@struct.dataclass
 class EnvState:
-    physics: Any  # brax.envs.base.State
+    physics: Any  # the env's persistent state: ``Physics`` for the MJX tasks
     obs: jax.Array  # [obs_size] float32
     t: jax.Array  # int32 steps taken in this episode
     episode_return: jax.Array  # float32 return so far in this episode
@@ -96,32 +134,26 @@ def brax_environment(name: str, iterations: int | None = None,
 
 
 def kinematic_init(sys) -> Callable:
-    """A ``pipeline_init`` for Brax's MJX envs that runs kinematics and the centre-of-mass
-    velocities in place of ``mjx.forward``.
+    """A ``pipeline_init`` for Brax's MJX envs that runs MJX's kinematics in place of
+    ``mjx.forward``.
 
-    ``mjx.step`` recomputes every derived quantity from qpos, qvel, act, ctrl and the solver's
-    warm start (which ``mjx.forward`` leaves at zero), so the episode that follows is the same
-    to the bit; the reset's observation and the next step's reward read only body positions and
-    velocities. What is left out (collision, constraints, the solver's loops) is the costliest
-    part to compile and to run, and every step of a vmapped program runs its reset.
+    A reset's observation and the next step's reward read only joint positions, velocities and
+    body positions, and ``mjx.step`` recomputes everything else from the persistent state (the
+    solver's warm start being ``mjx.forward``'s zeros at a reset too), so the episode that
+    follows is the same to the bit. What is left out (inertias, collision, constraints, the
+    solver's loops) is the costliest part to compile and to run, and every step of a vmapped
+    program runs its reset.
     """
     def init(q: jax.Array, qd: jax.Array, act: jax.Array | None = None,
              ctrl: jax.Array | None = None):
-        data = mjx.make_data(sys).replace(qpos=q, qvel=qd)
-        if act is not None:
-            data = data.replace(act=act)
-        if ctrl is not None:
-            data = data.replace(ctrl=ctrl)
-        data = mjx.com_vel(sys, mjx.com_pos(sys, mjx.kinematics(sys, data)))
-        com_velocity = Motion(vel=data.cvel[1:, 3:], ang=data.cvel[1:, :3])
-        offset = Transform.create(pos=data.xpos[1:] - data.subtree_com[sys.body_rootid[1:]])
-        fields = dict(data.__dict__)
-        # Brax's State holds Brax's Contact type; make_data's empty contacts, reformatted.
-        contact = data._impl.contact if hasattr(data, "_impl") else data.contact
-        fields["contact"] = brax_pipeline._reformat_contact(sys, contact)
-        return brax_pipeline.State(
-            q=data.qpos, qd=data.qvel, x=Transform(pos=data.xpos[1:], rot=data.xquat[1:]),
-            xd=offset.vmap().do(com_velocity), **fields)
+        data = mjx.make_data(sys)
+        data = mjx.kinematics(sys, data.replace(qpos=q, qvel=qd))
+        x = Transform(pos=data.xpos[1:], rot=data.xquat[1:])
+        physics = Physics(qpos=data.qpos, qvel=data.qvel,
+                          act=data.act if act is None else act,
+                          qacc_warmstart=data.qacc_warmstart, time=data.time, x=x)
+        state = pipeline_state(sys, physics)
+        return state if ctrl is None else state.replace(ctrl=ctrl)
     return init
 
 
@@ -132,15 +164,18 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
     brax_env.pipeline_init = kinematic_init(brax_env.sys)
 
     def reset(key: jax.Array) -> EnvState:
-        physics = brax_env.reset(key)
+        started = brax_env.reset(key)
         zero = jnp.zeros((), jnp.int32)
-        return EnvState(physics=physics, obs=physics.obs, t=zero,
+        return EnvState(physics=carried(started.pipeline_state), obs=started.obs, t=zero,
                         episode_return=jnp.zeros(()), nonfinite=zero)
 
     def advance(state: EnvState, action: jax.Array) -> tuple[EnvState, StepOutput]:
         """One env step with no reset: an ended episode's state is left where it ended."""
         chex.assert_shape(action, (brax_env.action_size,))
-        stepped = brax_env.step(state.physics, action)
+        # The tasks' step reads only the pipeline state and writes obs, reward, done, metrics.
+        previous = BraxState(pipeline_state=pipeline_state(brax_env.sys, state.physics),
+                             obs=state.obs, reward=jnp.zeros(()), done=jnp.zeros(()))
+        stepped = brax_env.step(previous, action)
         pipeline = stepped.pipeline_state
         finite = all_finite(stepped.obs, stepped.reward, pipeline.q, pipeline.qd)
         reward = jnp.where(finite, stepped.reward, 0.0)
@@ -149,7 +184,7 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
         truncated = ~terminated & ((state.t + 1 >= episode_length) | ~finite)
         episode_return = state.episode_return + reward
         ended = terminated | truncated
-        next_state = EnvState(physics=stepped, obs=next_obs, t=state.t + 1,
+        next_state = EnvState(physics=carried(pipeline), obs=next_obs, t=state.t + 1,
                               episode_return=episode_return,
                               nonfinite=state.nonfinite + (~finite).astype(jnp.int32))
         output = StepOutput(next_obs=next_obs, reward=reward, terminated=terminated,

@@ -5,7 +5,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from ctjax.envs import brax_environment, kinematic_init, make_env
+from ctjax.envs import brax_environment, carried, kinematic_init, make_env, pipeline_state
 
 LIMIT = 5
 
@@ -38,9 +38,8 @@ def test_time_limit_truncates_without_terminating(hopper):
 def test_falling_terminates_and_is_not_a_truncation(hopper):
     env, reset, step = hopper
     state = reset(jax.random.PRNGKey(2))
-    tilted = state.physics.pipeline_state.qpos.at[2].set(0.5)  # torso pitch beyond 0.2 rad
-    state = state.replace(physics=state.physics.replace(
-        pipeline_state=state.physics.pipeline_state.replace(qpos=tilted)))
+    tilted = state.physics.qpos.at[2].set(0.5)  # torso pitch beyond 0.2 rad
+    state = state.replace(physics=state.physics.replace(qpos=tilted))
     state, out = step(state, jnp.zeros(3), jax.random.PRNGKey(3))
     assert bool(out.terminated) and not bool(out.truncated) and bool(out.finite)
     assert int(state.t) == 0
@@ -75,9 +74,8 @@ def test_non_finite_physics_ends_the_episode_and_is_counted(hopper):
     env, reset, step = hopper
     state = reset(jax.random.PRNGKey(7))
     state, _ = step(state, jnp.zeros(3), jax.random.PRNGKey(8))
-    broken = state.physics.pipeline_state.qvel.at[0].set(jnp.nan)
-    state = state.replace(physics=state.physics.replace(
-        pipeline_state=state.physics.pipeline_state.replace(qvel=broken)))
+    broken = state.physics.qvel.at[0].set(jnp.nan)
+    state = state.replace(physics=state.physics.replace(qvel=broken))
     state, out = step(state, jnp.zeros(3), jax.random.PRNGKey(9))
     assert not bool(out.finite) and bool(out.truncated) and not bool(out.terminated)
     assert int(state.nonfinite) == 1 and int(state.t) == 0
@@ -111,3 +109,27 @@ def test_kinematic_reset_starts_the_same_episode_as_brax_reset(name):
         expected, state = step(expected, action), step(state, action)
     np.testing.assert_array_equal(np.asarray(state.pipeline_state.qpos),
                                   np.asarray(expected.pipeline_state.qpos))
+
+
+@pytest.mark.parametrize("name", ["hopper", "ant"])
+def test_a_step_from_the_carried_physics_is_the_step_from_the_whole_state(name):
+    """Brax's own reset and steps (full forward passes, the whole ``mjx.Data``), each step also
+    taken from a state rebuilt from ``carried`` alone: one compiled step, so the same to the bit
+    unless the step reads something ``Physics`` leaves out (e.g. the solver's warm start)."""
+    env = brax_environment(name)
+    step = jax.jit(env.step)
+    rebuilt = jax.jit(lambda state: state.replace(
+        pipeline_state=pipeline_state(env.sys, carried(state.pipeline_state))))
+    state = jax.jit(env.reset)(jax.random.PRNGKey(5))
+    assert jax.tree.structure(rebuilt(state)) == jax.tree.structure(state)
+    actions = jax.random.uniform(jax.random.PRNGKey(2), (6, env.action_size),
+                                 minval=-1.0, maxval=1.0)
+    for action in actions:
+        expected, stepped = step(state, action), step(rebuilt(state), action)
+        for field in ("obs", "reward", "done"):
+            np.testing.assert_array_equal(np.asarray(getattr(stepped, field)),
+                                          np.asarray(getattr(expected, field)))
+        jax.tree.map(np.testing.assert_array_equal, carried(stepped.pipeline_state),
+                     carried(expected.pipeline_state))
+        state = expected
+    assert np.any(np.asarray(state.pipeline_state.qacc_warmstart) != 0.0)
