@@ -40,9 +40,12 @@ def _manager(run_dir: Path, keep: int = 2) -> ocp.CheckpointManager:
 
 
 def identity(cfg, members: int, state: Any) -> dict:
-    """What a checkpoint must match to be resumed by this run."""
+    """What a checkpoint must match to be resumed by this run. ``state_arrays`` (the number of
+    arrays in the state) names a checkpoint of another state layout, e.g. one written before
+    the env state held ``envs.Physics`` only, where reading it would fail without a reason."""
     shapes = {"obs": list(state.env.obs.shape), "buffer": list(state.buffer.ended.shape)}
-    return {"env": cfg.env, "learner": cfg.learner, "members": members, "shapes": shapes}
+    return {"env": cfg.env, "learner": cfg.learner, "members": members, "shapes": shapes,
+            "state_arrays": len(jax.tree.leaves(state))}
 
 
 def save(run_dir: Path, step: int, state: Any, meta: dict, keep: int) -> None:

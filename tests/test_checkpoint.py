@@ -140,6 +140,22 @@ def test_incompatible_checkpoint_is_named_in_one_line(hopper_run, tmp_path, caps
     assert len(err) == 1 and "does not match this run" in err[0] and named in err[0], err
 
 
+def test_a_checkpoint_of_another_state_layout_is_named_in_one_line(hopper_run, tmp_path, capsys):
+    out, _ = hopper_run
+    older = tmp_path / "older"
+    shutil.copytree(out, older)
+    meta_files = [path for path in (older / "checkpoints" / "120" / "meta").rglob("*")
+                  if path.is_file() and "state_arrays" in path.read_text()]
+    assert len(meta_files) == 1
+    meta = json.loads(meta_files[0].read_text())
+    arrays = meta["identity"]["state_arrays"]
+    meta["identity"]["state_arrays"] = arrays + 106  # as if the env state held all of mjx.Data
+    meta_files[0].write_text(json.dumps(meta))
+    assert run.main([f"resume={older}"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"state_arrays={arrays + 106}, run has {arrays}" in err[0], err
+
+
 def test_truncated_checkpoint_is_reported_in_one_line(hopper_run, tmp_path, capsys):
     out, _ = hopper_run
     broken = tmp_path / "broken"
