@@ -8,8 +8,9 @@ What the wrapper adds to Brax's environments (DESIGN §1, §3):
 - a non-finite physics state ends the episode, is counted, and is flagged ``finite=False`` so
   that the caller keeps it out of the replay buffer;
 - the MJX solver's ``iterations`` and ``ls_iterations`` are set per env;
-- the state carried from step to step is MJX's persistent state only (``Physics``), not the
-  whole ``mjx.Data``: every other field is recomputed by the next ``mjx.step``;
+- the state carried from step to step, and from one physics frame to the next within a step,
+  is MJX's persistent state only (``Physics``), not the whole ``mjx.Data``: every other field
+  is recomputed by the next ``mjx.step``;
 - a reset computes body positions only (``kinematic_init``), not a full forward pass.
 """
 
@@ -157,11 +158,30 @@ def kinematic_init(sys) -> Callable:
     return init
 
 
+def physics_frames(brax_env) -> Callable:
+    """A ``pipeline_step`` for Brax's MJX envs whose loop over the task's physics frames
+    carries ``Physics`` instead of the whole pipeline state; each frame is Brax's own
+    ``mjx.step`` of the state rebuilt from it. The result holds the last frame's ``Physics``
+    (the tasks' reward and observation read its positions, velocities and body frames) and
+    zeros in every derived field. A smaller loop carry compiles faster, and JAX batches the
+    loop's body once instead of twice (the zeros would enter it unbatched and leave batched)."""
+    sys = brax_env.sys
+    frames = int(round(float(brax_env.dt / sys.opt.timestep)))
+
+    def step(state, action: jax.Array):
+        def frame(physics: Physics, _):
+            return carried(brax_pipeline.step(sys, pipeline_state(sys, physics), action)), None
+        physics, _ = jax.lax.scan(frame, carried(state), (), frames)
+        return pipeline_state(sys, physics)
+    return step
+
+
 def make_env(name: str, iterations: int | None = None, ls_iterations: int | None = None,
              episode_length: int = 1000) -> Env:
     """Builds the task ``name`` (hopper, walker, ant, cheetah) on the MJX backend."""
     brax_env = brax_environment(name, iterations, ls_iterations)
     brax_env.pipeline_init = kinematic_init(brax_env.sys)
+    brax_env.pipeline_step = physics_frames(brax_env)
 
     def reset(key: jax.Array) -> EnvState:
         started = brax_env.reset(key)

@@ -4,6 +4,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
+from brax.mjx import pipeline as brax_pipeline
 
 from ctjax.envs import brax_environment, carried, kinematic_init, make_env, pipeline_state
 
@@ -112,24 +113,42 @@ def test_kinematic_reset_starts_the_same_episode_as_brax_reset(name):
 
 
 @pytest.mark.parametrize("name", ["hopper", "ant"])
-def test_a_step_from_the_carried_physics_is_the_step_from_the_whole_state(name):
-    """Brax's own reset and steps (full forward passes, the whole ``mjx.Data``), each step also
-    taken from a state rebuilt from ``carried`` alone: one compiled step, so the same to the bit
-    unless the step reads something ``Physics`` leaves out (e.g. the solver's warm start)."""
+def test_a_frame_from_the_carried_physics_is_the_frame_from_the_whole_state(name):
+    """Brax's own reset and physics frames (full forward passes, the whole ``mjx.Data``), each
+    frame also taken from a state rebuilt from ``carried`` alone: one compiled frame, so the
+    same to the bit unless ``mjx.step`` reads something ``Physics`` leaves out (e.g. the
+    solver's warm start)."""
     env = brax_environment(name)
-    step = jax.jit(env.step)
-    rebuilt = jax.jit(lambda state: state.replace(
-        pipeline_state=pipeline_state(env.sys, carried(state.pipeline_state))))
-    state = jax.jit(env.reset)(jax.random.PRNGKey(5))
+    frame = jax.jit(lambda state, action: brax_pipeline.step(env.sys, state, action))
+    rebuilt = jax.jit(lambda state: pipeline_state(env.sys, carried(state)))
+    state = jax.jit(env.reset)(jax.random.PRNGKey(5)).pipeline_state
     assert jax.tree.structure(rebuilt(state)) == jax.tree.structure(state)
-    actions = jax.random.uniform(jax.random.PRNGKey(2), (6, env.action_size),
+    actions = jax.random.uniform(jax.random.PRNGKey(2), (12, env.action_size),
                                  minval=-1.0, maxval=1.0)
     for action in actions:
-        expected, stepped = step(state, action), step(rebuilt(state), action)
-        for field in ("obs", "reward", "done"):
-            np.testing.assert_array_equal(np.asarray(getattr(stepped, field)),
-                                          np.asarray(getattr(expected, field)))
-        jax.tree.map(np.testing.assert_array_equal, carried(stepped.pipeline_state),
-                     carried(expected.pipeline_state))
+        expected, stepped = frame(state, action), frame(rebuilt(state), action)
+        jax.tree.map(np.testing.assert_array_equal, carried(stepped), carried(expected))
         state = expected
-    assert np.any(np.asarray(state.pipeline_state.qacc_warmstart) != 0.0)
+    assert np.any(np.asarray(state.qacc_warmstart) != 0.0)
+
+
+@pytest.mark.parametrize("name", ["hopper", "ant"])
+def test_an_env_step_matches_brax_own_step(name):
+    """The wrapper's reset and steps against Brax's own env (the whole pipeline state carried
+    through its frames): the same observations, rewards and terminations. Two programs
+    compiled apart round differently in the last bits, hence the tolerance; a field the task
+    reads but ``Physics`` leaves at zero would be off by far more."""
+    env, brax_env = make_env(name), brax_environment(name)
+    step, brax_step = jax.jit(env.advance), jax.jit(brax_env.step)
+    key = jax.random.PRNGKey(9)
+    state, expected = env.reset(key), jax.jit(brax_env.reset)(key)
+    np.testing.assert_array_equal(np.asarray(state.obs), np.asarray(expected.obs))
+    actions = jax.random.uniform(jax.random.PRNGKey(4), (10, env.action_size),
+                                 minval=-1.0, maxval=1.0)
+    for action in actions:
+        (state, out), expected = step(state, action), brax_step(expected, action)
+        np.testing.assert_allclose(np.asarray(out.next_obs), np.asarray(expected.obs),
+                                   rtol=1e-4, atol=1e-5)
+        np.testing.assert_allclose(float(out.reward), float(expected.reward), rtol=1e-4,
+                                   atol=1e-5)
+        assert bool(out.terminated) == bool(expected.done > 0.5)
