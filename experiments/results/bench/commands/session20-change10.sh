@@ -9,7 +9,8 @@
 # `export CTJAX_COMMIT=dbb8330 PYTHONUNBUFFERED=1`. Every row is a fresh process with cold
 # caches (bench.py sets no compilation cache); hopper SAC+c.t., 16 members, the 200k-run
 # settings, 5000 warm-up steps, 5000-step chunks. `--deadline` is the time after which a
-# throughput row is not started (the compile rows always run). About 500 s. Prediction and
+# throughput row is not started (the compile rows always run). About 550 s; with the argument
+# `short`, four rows in about 280 s. Prediction and
 # results: NOTES, "Change 10".
 S=$(date +%s)
 f() { grep -v "Warn\|warn\|warp\|cuda_timer"; }
@@ -29,10 +30,16 @@ row() { code=$1 part=$2 name=$3 dl=$4; shift 4; echo "== $code $name $(($(date +
   PYTHONPATH=/tmp/site:$root CTJAX_COMMIT=$commit python3 $root/experiments/bench.py $part \
     --members 16 --warmup 5000 --name $name --out $OUT --deadline $((S+dl)) "$@" 2>&1 | f \
     | grep '^{\|deadline\|rror' | show; }
-row new compile compile-new 0; row base compile compile-base 0; row mid compile compile-mid 0
-row new throughput throughput-new 300 --full-eval ''
-row base throughput throughput-base 360 --full-eval ''
-row mid throughput throughput-mid 420 --full-eval ''
-row base throughput throughput-base-r 480 --full-eval ''
-row new throughput throughput-new-r 540 --full-eval ''
+if [ "$1" = short ]; then  # when too little device time is left for all rows (about 280 s)
+  row new compile compile-new 0; row base compile compile-base 0
+  row new throughput throughput-new 200 --full-eval ''
+  row base throughput throughput-base 260 --full-eval ''
+else
+  row new compile compile-new 0; row base compile compile-base 0; row mid compile compile-mid 0
+  row new throughput throughput-new 300 --full-eval ''
+  row base throughput throughput-base 360 --full-eval ''
+  row mid throughput throughput-mid 420 --full-eval ''
+  row base throughput throughput-base-r 480 --full-eval ''
+  row new throughput throughput-new-r 540 --full-eval ''
+fi
 echo "== done $(($(date +%s)-S)) s"
