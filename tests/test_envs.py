@@ -1,5 +1,7 @@
 """The MJX env wrapper: termination vs truncation, the true final obs, fresh resets, NaN guard."""
 
+from functools import lru_cache
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -9,6 +11,16 @@ from brax.mjx import pipeline as brax_pipeline
 from ctjax.envs import brax_environment, carried, kinematic_init, make_env, pipeline_state
 
 LIMIT = 5
+# The tests against Brax's own env share its compiled reset and step, one worker per env.
+BRAX_OWN = [pytest.param(name, marks=pytest.mark.xdist_group(f"brax-{name}"))
+            for name in ("hopper", "ant")]
+
+
+@lru_cache(maxsize=None)
+def brax_own(name):
+    """Brax's own env ``name``, with its reset and step jitted: ``(env, reset, step)``."""
+    env = brax_environment(name)
+    return env, jax.jit(env.reset), jax.jit(env.step)
 
 
 @pytest.fixture(scope="module")
@@ -93,15 +105,14 @@ def test_every_env_builds_with_its_solver_default(name, sizes):
     assert (env.obs_size, env.action_size) == sizes
 
 
-@pytest.mark.parametrize("name", ["hopper", "ant"])
+@pytest.mark.parametrize("name", BRAX_OWN)
 def test_kinematic_reset_starts_the_same_episode_as_brax_reset(name):
-    brax_reset = brax_environment(name)
+    brax_reset, reset, step = brax_own(name)
     kinematic = brax_environment(name)
     kinematic.pipeline_init = kinematic_init(kinematic.sys)
     key = jax.random.PRNGKey(5)
-    expected, state = jax.jit(brax_reset.reset)(key), jax.jit(kinematic.reset)(key)
+    expected, state = reset(key), jax.jit(kinematic.reset)(key)
     assert jax.tree.structure(state) == jax.tree.structure(expected)
-    step = jax.jit(brax_reset.step)
     actions = jax.random.uniform(jax.random.PRNGKey(1), (8, brax_reset.action_size),
                                  minval=-1.0, maxval=1.0)
     for action in actions:
@@ -132,16 +143,16 @@ def test_a_frame_from_the_carried_physics_is_the_frame_from_the_whole_state(name
     assert np.any(np.asarray(state.qacc_warmstart) != 0.0)
 
 
-@pytest.mark.parametrize("name", ["hopper", "ant"])
+@pytest.mark.parametrize("name", BRAX_OWN)
 def test_an_env_step_matches_brax_own_step(name):
     """The wrapper's reset and steps against Brax's own env (the whole pipeline state carried
     through its frames): the same observations, rewards and terminations. Two programs
     compiled apart round differently in the last bits, hence the tolerance; a field the task
     reads but ``Physics`` leaves at zero would be off by far more."""
-    env, brax_env = make_env(name), brax_environment(name)
-    step, brax_step = jax.jit(env.advance), jax.jit(brax_env.step)
+    env, (_, brax_reset, brax_step) = make_env(name), brax_own(name)
+    step = jax.jit(env.advance)
     key = jax.random.PRNGKey(9)
-    state, expected = env.reset(key), jax.jit(brax_env.reset)(key)
+    state, expected = env.reset(key), brax_reset(key)
     np.testing.assert_array_equal(np.asarray(state.obs), np.asarray(expected.obs))
     actions = jax.random.uniform(jax.random.PRNGKey(4), (10, env.action_size),
                                  minval=-1.0, maxval=1.0)
