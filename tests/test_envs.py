@@ -123,16 +123,16 @@ def test_kinematic_reset_starts_the_same_episode_as_brax_reset(name):
                                   np.asarray(expected.pipeline_state.qpos))
 
 
-@pytest.mark.parametrize("name", ["hopper", "ant"])
+@pytest.mark.parametrize("name", BRAX_OWN)
 def test_a_frame_from_the_carried_physics_is_the_frame_from_the_whole_state(name):
     """Brax's own reset and physics frames (full forward passes, the whole ``mjx.Data``), each
     frame also taken from a state rebuilt from ``carried`` alone: one compiled frame, so the
     same to the bit unless ``mjx.step`` reads something ``Physics`` leaves out (e.g. the
     solver's warm start)."""
-    env = brax_environment(name)
+    env, reset, _ = brax_own(name)
     frame = jax.jit(lambda state, action: brax_pipeline.step(env.sys, state, action))
     rebuilt = jax.jit(lambda state: pipeline_state(env.sys, carried(state)))
-    state = jax.jit(env.reset)(jax.random.PRNGKey(5)).pipeline_state
+    state = reset(jax.random.PRNGKey(5)).pipeline_state
     assert jax.tree.structure(rebuilt(state)) == jax.tree.structure(state)
     actions = jax.random.uniform(jax.random.PRNGKey(2), (12, env.action_size),
                                  minval=-1.0, maxval=1.0)
