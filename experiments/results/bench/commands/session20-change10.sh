@@ -10,7 +10,8 @@
 # caches (bench.py sets no compilation cache); hopper SAC+c.t., 16 members, the 200k-run
 # settings, 5000 warm-up steps, 5000-step chunks. `--deadline` is the time after which a
 # throughput row is not started (the compile rows always run). About 550 s; with the argument
-# `short`, four rows in about 280 s. Prediction and
+# `short`, four rows in about 280 s; with `wait`, the two codes' throughput rows only (the
+# run's wait; about 180 s). Prediction and
 # results: NOTES, "Change 10".
 S=$(date +%s)
 f() { grep -v "Warn\|warn\|warp\|cuda_timer"; }
@@ -34,6 +35,9 @@ if [ "$1" = short ]; then  # when too little device time is left for all rows (a
   row new compile compile-new 0; row base compile compile-base 0
   row new throughput throughput-new 200 --full-eval ''
   row base throughput throughput-base 260 --full-eval ''
+elif [ "$1" = wait ]; then  # less still: a run's wait and step for each code
+  row new throughput throughput-new 0 --full-eval ''
+  row base throughput throughput-base 100 --full-eval ''
 else
   row new compile compile-new 0; row base compile compile-base 0; row mid compile compile-mid 0
   row new throughput throughput-new 300 --full-eval ''
