@@ -36,8 +36,8 @@ if [ "$1" = short ]; then  # when too little device time is left for all rows (a
   row new throughput throughput-new 200 --full-eval ''
   row base throughput throughput-base 260 --full-eval ''
 elif [ "$1" = wait ]; then  # less still: a run's wait and step for each code
-  row new throughput throughput-new 0 --full-eval ''
-  row base throughput throughput-base 100 --full-eval ''
+  row new throughput throughput-new 60 --full-eval ''
+  row base throughput throughput-base 150 --full-eval ''
 else
   row new compile compile-new 0; row base compile compile-base 0; row mid compile compile-mid 0
   row new throughput throughput-new 300 --full-eval ''
