@@ -1,6 +1,6 @@
 """The MJX env wrapper: termination vs truncation, the true final obs, fresh resets, NaN guard."""
 
-from functools import lru_cache
+from functools import lru_cache, partial
 
 import jax
 import jax.numpy as jnp
@@ -145,10 +145,12 @@ def test_a_frame_from_the_carried_physics_is_the_frame_from_the_whole_state(name
 
 @pytest.mark.parametrize("name", BRAX_OWN)
 def test_an_env_step_matches_brax_own_step(name):
-    """The wrapper's reset and steps against Brax's own env (the whole pipeline state carried
-    through its frames): the same observations, rewards and terminations. Two programs
-    compiled apart round differently in the last bits, hence the tolerance; a field the task
-    reads but ``Physics`` leaves at zero would be off by far more."""
+    """The wrapper's reset, and each step from the state Brax's own env (the whole pipeline
+    state carried through its frames) reached: the same observation, reward, termination and
+    next ``Physics``. Each step starts from Brax's state because two programs compiled apart
+    round differently in the last bits, and over ten steps the ant's contacts grew that to
+    5e-5 (mujoco-mjx 4.2, the tests' XLA flags); one step stays within 4e-6. A field the task
+    or the next frame reads but the wrapper leaves at zero would be off by far more."""
     env, (_, brax_reset, brax_step) = make_env(name), brax_own(name)
     step = jax.jit(env.advance)
     key = jax.random.PRNGKey(9)
@@ -156,10 +158,11 @@ def test_an_env_step_matches_brax_own_step(name):
     np.testing.assert_array_equal(np.asarray(state.obs), np.asarray(expected.obs))
     actions = jax.random.uniform(jax.random.PRNGKey(4), (10, env.action_size),
                                  minval=-1.0, maxval=1.0)
+    close = partial(np.testing.assert_allclose, rtol=1e-4, atol=1e-5)
     for action in actions:
+        state = state.replace(physics=carried(expected.pipeline_state), obs=expected.obs)
         (state, out), expected = step(state, action), brax_step(expected, action)
-        np.testing.assert_allclose(np.asarray(out.next_obs), np.asarray(expected.obs),
-                                   rtol=1e-4, atol=1e-5)
-        np.testing.assert_allclose(float(out.reward), float(expected.reward), rtol=1e-4,
-                                   atol=1e-5)
+        close(np.asarray(out.next_obs), np.asarray(expected.obs))
+        close(float(out.reward), float(expected.reward))
         assert bool(out.terminated) == bool(expected.done > 0.5)
+        jax.tree.map(close, state.physics, carried(expected.pipeline_state))
