@@ -3,9 +3,10 @@
 # probe/base/, made on the CPU machine with
 # `git archive 02de6bd ctjax experiments/bench.py | tar -x -C probe/base`), then the learning
 # program's compile alone, to place the host beside the earlier ones. Run from the repository
-# root after the wheel install line and `export CTJAX_COMMIT=<the checkout's commit> PYTHONUNBUFFERED=1`. Every row is a fresh
+# root after the wheel install line and
+# `export CTJAX_COMMIT=<the checkout's commit> PYTHONUNBUFFERED=1`. Every row is a fresh
 # process with an empty compilation cache; hopper SAC+c.t., 16 seeds, the 200k-run settings,
-# stopped after 10000 steps (5000 warm-up, one 5000-step learning chunk). About 250 s.
+# stopped after 10000 steps (5000 warm-up, one 5000-step learning chunk). About 300 s.
 # Results: NOTES, "Change 10".
 S=$(date +%s)
 f() { grep -v "Warn\|warn\|warp\|cuda_timer"; }
