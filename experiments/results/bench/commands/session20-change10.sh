@@ -11,8 +11,7 @@
 # settings, 5000 warm-up steps, 5000-step chunks. `--deadline` is the time after which a
 # throughput row is not started (the compile rows always run). About 550 s; with the argument
 # `short`, four rows in about 280 s; with `wait`, the two codes' throughput rows only (the
-# run's wait; about 180 s, estimated: not yet run). Prediction and
-# results: NOTES, "Change 10".
+# run's wait; 137 s in session 45). Prediction and results: NOTES, "Change 10".
 S=$(date +%s)
 f() { grep -v "Warn\|warn\|warp\|cuda_timer"; }
 echo "== host: $(grep -m1 'model name' /proc/cpuinfo) cores $(nproc)"
