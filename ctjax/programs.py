@@ -65,19 +65,23 @@ class Compiling:
     caller, and so the accelerator, sat idle for the compiler: the lowering here and the waits
     in ``get`` (``get(key, running=arrays)`` first waits for ``arrays``, still being computed,
     and leaves that time out). ``compile_s`` is the wall time from the first lowering to the
-    last compile finished (once ``done``)."""
+    last compile finished (once ``done``). ``timeline()`` says, per program, where that time
+    went: what the run waits for is the critical path through these events."""
 
     def __init__(self, trainer, keys, like, params, sharding, ready: dict):
         self.ready, self.waited_s = ready, 0.0
         self.missing = in_lowering_order(set(keys) - ready.keys())
         self._started = self._finished = time.perf_counter()
         self._futures: dict[tuple, Future] = {}
+        self._events: dict[tuple, dict[str, float]] = {}
         if not self.missing:
             return
         pool = ThreadPoolExecutor(max_workers=min(len(self.missing), os.cpu_count() or 1))
         try:
             for key in self.missing:
+                lowering = time.perf_counter()
                 lowered = lowered_program(trainer, key, like, params, sharding)
+                self._events[key] = {"lowered_s": time.perf_counter() - lowering}
                 after = next((future for (phase, _), future in self._futures.items()
                               if phase == COMPILED_AFTER.get(key[0])), None)
                 self._futures[key] = pool.submit(_compiled_at, lowered, after)
@@ -100,9 +104,22 @@ class Compiling:
                 jax.block_until_ready(running)
             waiting = time.perf_counter()
             self.ready[key], finished = future.result()
-            self.waited_s += time.perf_counter() - waiting
+            fetched = time.perf_counter()
+            self.waited_s += fetched - waiting
             self._finished = max(self._finished, finished)
+            self._events[key].update(compiled_at_s=finished - self._started,
+                                     fetched_at_s=fetched - self._started,
+                                     waited_s=fetched - waiting)
         return self.ready[key]
+
+    def timeline(self) -> dict:
+        """Per program this object lowered, named ``phase`` or ``phase_length``: its lowering
+        time (``lowered_s``); once the run has fetched it, also when its compile finished and
+        when the fetch returned (``compiled_at_s``, ``fetched_at_s``: seconds from the first
+        lowering) and how long the fetch waited (``waited_s``)."""
+        return {phase if length is None else f"{phase}_{length}":
+                {name: round(seconds, 2) for name, seconds in events.items()}
+                for (phase, length), events in self._events.items()}
 
     def wait_all(self) -> dict:
         """Every program, compiled: ``{key: executable}``."""

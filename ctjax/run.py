@@ -238,7 +238,8 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     if not writes:
         return None
     timing = {"compile_s": round(compiling.compile_s, 2),
-              "compile_wait_s": round(compiling.waited_s, 2), "run_s": round(run_seconds, 2),
+              "compile_wait_s": round(compiling.waited_s, 2), "programs": compiling.timeline(),
+              "run_s": round(run_seconds, 2),
               "member_steps_per_s": len(members) * (cfg.steps - start) / max(run_seconds, 1e-9),
               "resumed_at": start, "devices": sharding.mesh.size}
     summary = _summary(cfg, members, out, health, timing)

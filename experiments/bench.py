@@ -159,6 +159,7 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
         "build_s": round(build_s, 2), "init_s": round(init_s, 3),
         "overlap": overlap, "compile_s": round(compiling.compile_s, 2),
         "compile_wait_s": round(compiling.waited_s, 2), "startup_s": round(startup_s, 2),
+        "programs": compiling.timeline(),
         "warmup_member_steps_per_s": round(m * cfg.train.warmup / warmup_s, 1),
         "learn_ms_per_step": round(1e3 * learn_s / chunk, 3),
         "eval_s": round(eval_s, 3),

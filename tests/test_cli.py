@@ -60,6 +60,8 @@ def test_tiny_run_writes_config_logs_and_summary(env, algo, tiny_args, tmp_path,
     assert summary["timing"]["member_steps_per_s"] > 0
     timing = summary["timing"]  # the run waits for part of the compile, or all of it
     assert 0 <= timing["compile_wait_s"] <= timing["compile_s"] + 0.1
+    assert {"init", "evaluate"} <= set(timing["programs"])
+    assert sum(p["waited_s"] for p in timing["programs"].values()) <= timing["compile_wait_s"]
     assert summary["diverged_members"] == [] and not any(r["diverged"] for r in summary["final"])
 
 

@@ -63,13 +63,33 @@ def test_a_program_is_ready_while_the_learning_program_still_compiles(lowered):
     assert 0 <= compiling.waited_s <= compiling.compile_s + 0.1
 
 
+def test_the_timeline_shows_the_run_waiting_for_a_program_still_compiling(lowered):
+    compiling = programs.Compiling(None, KEYS, None, None, None, {})
+    lowered["init", None].release.set()
+    compiling.get(("init", None))
+    release = threading.Timer(0.3, lowered["warmup", 40].release.set)
+    release.start()
+    compiling.get(("warmup", 40))
+    timeline = compiling.timeline()
+    assert set(timeline) == {"learn_40", "init", "warmup_40", "evaluate"}
+    assert set(timeline["learn_40"]) == {"lowered_s"}  # lowered, not fetched yet
+    warmup, init = timeline["warmup_40"], timeline["init"]
+    assert warmup["waited_s"] >= 0.25 and init["waited_s"] < 0.25
+    assert warmup["compiled_at_s"] <= warmup["fetched_at_s"]
+    assert init["fetched_at_s"] + 0.25 <= warmup["fetched_at_s"]
+    for program in lowered.values():
+        program.release.set()
+    compiling.wait_all()
+    assert sum(t["waited_s"] for t in compiling.timeline().values()) <= compiling.waited_s + 0.05
+
+
 def test_programs_already_compiled_are_neither_lowered_nor_waited_for(lowered):
     ready = {("learn", 40): "cached", ("evaluate", None): "cached too"}
     compiling = programs.Compiling(None, {("learn", 40), ("evaluate", None)}, None, None, None,
                                    ready)
     assert lowered == {} and compiling.missing == [] and compiling.done
     assert compiling.get(("learn", 40)) == "cached"
-    assert compiling.waited_s == 0 and compiling.compile_s == 0
+    assert compiling.waited_s == 0 and compiling.compile_s == 0 and compiling.timeline() == {}
 
 
 def test_the_evaluation_compiles_only_once_the_learning_program_has(lowered):
