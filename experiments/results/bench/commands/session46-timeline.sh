@@ -1,10 +1,14 @@
 # Session 46 (2026-12-19): where a cold run's wait goes. The learning programs' compile alone
 # (to place the host beside earlier ones), then `bench.py throughput` rows with their
-# per-program timeline (`programs`, a553511): three at the checkout and one with XLA's fusion
-# autotuner off. Run from the repository root after the wheel install line and
+# per-program timeline (`programs`, a553511): two at the checkout, two of candidate (a) (the
+# evaluation lowered in its compile thread; probe/late/, made on the CPU machine with
+# `git archive b30d0c9 ctjax experiments/bench.py | tar -x -C probe/late` and
+# `patch -d probe/late -p1 < experiments/results/bench/commands/session46-late-eval.patch`)
+# and one with XLA's fusion autotuner off. Run from the repository root after the wheel
+# install line and
 # `export CTJAX_COMMIT=<the checkout's commit> PYTHONUNBUFFERED=1`. Every row is a fresh
 # process with cold caches; hopper SAC+c.t., 16 members, the 200k-run settings, 5000 warm-up
-# steps, 5000-step chunks. About 330 s. Prediction and results: NOTES, "Next: where a cold
+# steps, 5000-step chunks. About 420 s. Prediction and results: NOTES, "Next: where a cold
 # run's wait goes".
 S=$(date +%s)
 f() { grep -v "Warn\|warn\|warp\|cuda_timer"; }
@@ -15,13 +19,19 @@ import json,sys
 for l in sys.stdin:
     r=json.loads(l) if l.startswith('{') else print(l.rstrip())
     if r: print({k:r.get(k) for k in ('program','lower_s','compile_s','compile_wait_s','startup_s','learn_ms_per_step','programs')})"; }
-row() { part=$1 name=$2; shift 2; echo "== $name $(($(date +%s)-S)) s ${XLA_FLAGS:-}"
-  python3 experiments/bench.py $part --members 16 --warmup 5000 --name $name --out $OUT \
-    "$@" 2>&1 | f | grep '^{\|deadline\|rror' | show; }
-row compile compile-alone
-row throughput timeline-1 --full-eval ''
-row throughput timeline-2 --full-eval ''
-XLA_FLAGS=--xla_gpu_experimental_enable_fusion_autotuner=false \
-  row throughput timeline-fusion-off --full-eval ''
-row throughput timeline-3 --full-eval ''
+# row CODE NAME: a throughput row of CODE: new (the checkout), late (probe/late/) or
+# fusion-off (the checkout, XLA's fusion autotuner off)
+row() { code=$1 name=$2 root=$PWD flags=; echo "== $code $name $(($(date +%s)-S)) s"
+  case $code in
+    late) root=$PWD/probe/late ;;
+    fusion-off) flags=--xla_gpu_experimental_enable_fusion_autotuner=false ;;
+  esac
+  PYTHONPATH=/tmp/site:$root XLA_FLAGS=$flags python3 $root/experiments/bench.py throughput \
+    --members 16 --warmup 5000 --full-eval '' --name $name --out $OUT 2>&1 | f \
+    | grep '^{\|deadline\|rror' | show; }
+echo "== the programs alone $(($(date +%s)-S)) s"
+python3 experiments/bench.py compile --members 16 --warmup 5000 --name compile-alone \
+  --out $OUT 2>&1 | f | grep '^{\|rror' | show
+row new timeline-1; row late late-eval-1; row new timeline-2; row late late-eval-2
+row fusion-off timeline-fusion-off
 echo "== done $(($(date +%s)-S)) s"
