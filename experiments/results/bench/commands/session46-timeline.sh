@@ -1,15 +1,16 @@
-# Session 46 (2026-12-19): where a cold run's wait goes. The learning programs' compile alone
-# (to place the host beside earlier ones), then `bench.py throughput` rows with their
-# per-program timeline (`programs`, a553511): two at the checkout, two of candidate (a) (the
-# evaluation lowered in its compile thread; probe/late/, made on the CPU machine with
+# Session 46 (2026-12-19): where a cold run's wait goes. First the learning program's compile
+# alone (to place the host beside earlier ones) and after or beside the same program without
+# physics (`session46-autotune-ahead.py`: does that take its GEMM autotuning off?). Then
+# `bench.py throughput` rows with their per-program timeline (`programs`, a553511): two at the
+# checkout, two of candidate (a) (the evaluation lowered in its compile thread; probe/late/,
+# made on the CPU machine with
 # `git archive b30d0c9 ctjax experiments/bench.py | tar -x -C probe/late` and
 # `patch -d probe/late -p1 < experiments/results/bench/commands/session46-late-eval.patch`)
 # and one with XLA's fusion autotuner off. Run from the repository root after the wheel
-# install line and
-# `export CTJAX_COMMIT=<the checkout's commit> PYTHONUNBUFFERED=1`. Every row is a fresh
-# process with cold caches; hopper SAC+c.t., 16 members, the 200k-run settings, 5000 warm-up
-# steps, 5000-step chunks. About 420 s. Prediction and results: NOTES, "Next: where a cold
-# run's wait goes".
+# install line and `export CTJAX_COMMIT=<the checkout's commit> PYTHONUNBUFFERED=1`. Every row
+# is a fresh process with cold caches; hopper SAC+c.t., 16 members, the 200k-run settings,
+# 5000 warm-up steps, 5000-step chunks. About 480 s. Prediction and results: NOTES, "Next:
+# where a cold run's wait goes".
 S=$(date +%s)
 f() { grep -v "Warn\|warn\|warp\|cuda_timer"; }
 echo "== host: $(grep -m1 'model name' /proc/cpuinfo) cores $(nproc)"
@@ -29,9 +30,10 @@ row() { code=$1 name=$2 root=$PWD flags=; echo "== $code $name $(($(date +%s)-S)
   PYTHONPATH=/tmp/site:$root XLA_FLAGS=$flags python3 $root/experiments/bench.py throughput \
     --members 16 --warmup 5000 --full-eval '' --name $name --out $OUT 2>&1 | f \
     | grep '^{\|deadline\|rror' | show; }
-echo "== the programs alone $(($(date +%s)-S)) s"
-python3 experiments/bench.py compile --members 16 --warmup 5000 --name compile-alone \
-  --out $OUT 2>&1 | f | grep '^{\|rror' | show
+# the learning program alone, and after (or beside) the same program without physics
+for mode in alone ahead-seq ahead-par; do echo "== autotune-ahead $mode $(($(date +%s)-S)) s"
+  python3 experiments/results/bench/commands/session46-autotune-ahead.py $mode 2>&1 | f \
+    | grep '^{\|rror'; done
 row new timeline-1; row late late-eval-1; row new timeline-2; row late late-eval-2
 row fusion-off timeline-fusion-off
 echo "== done $(($(date +%s)-S)) s"
