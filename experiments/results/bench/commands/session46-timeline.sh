@@ -30,10 +30,12 @@ row() { code=$1 name=$2 root=$PWD flags=; echo "== $code $name $(($(date +%s)-S)
   PYTHONPATH=/tmp/site:$root XLA_FLAGS=$flags python3 $root/experiments/bench.py throughput \
     --members 16 --warmup 5000 --full-eval '' --name $name --out $OUT 2>&1 | f \
     | grep '^{\|deadline\|rror' | show; }
-# the learning program alone, and after (or beside) the same program without physics
-for mode in alone ahead-seq ahead-par; do echo "== autotune-ahead $mode $(($(date +%s)-S)) s"
+# the learning program alone, and after (or beside) the same program without physics;
+# with the argument `short` (about 360 s) the row beside it and the fusion-off row are left out
+modes="alone ahead-seq ahead-par"; [ "$1" = short ] && modes="alone ahead-seq"
+for mode in $modes; do echo "== autotune-ahead $mode $(($(date +%s)-S)) s"
   python3 experiments/results/bench/commands/session46-autotune-ahead.py $mode 2>&1 | f \
     | grep '^{\|rror'; done
 row new timeline-1; row late late-eval-1; row new timeline-2; row late late-eval-2
-row fusion-off timeline-fusion-off
+[ "$1" = short ] || row fusion-off timeline-fusion-off
 echo "== done $(($(date +%s)-S)) s"
