@@ -32,10 +32,12 @@ CUDNN,DYNAMIC_SLICE_FUSION,WHILE,CONDITIONAL ;;
   PYTHONPATH=/tmp/site:$root XLA_FLAGS=$flags python3 $root/experiments/bench.py throughput \
     --members 16 --warmup 5000 --full-eval '' --name $name --out $OUT 2>&1 | f \
     | grep '^{\|deadline\|rror' | show; }
-# the learning program alone, and after the same program without physics
-for mode in alone ahead-seq; do echo "== autotune-ahead $mode $(($(date +%s)-S)) s"
+# the learning program alone, and after the same program without physics; with the argument
+# `short` (about 270 s, for a smaller device budget) one row of each kind and no ahead-seq
+modes="alone ahead-seq"; [ "$1" = short ] && modes=alone
+for mode in $modes; do echo "== autotune-ahead $mode $(($(date +%s)-S)) s"
   python3 experiments/results/bench/commands/session46-autotune-ahead.py $mode 2>&1 | f \
     | grep '^{\|rror'; done
 row new timeline-1; row late late-eval-1; row while-graphs while-graphs-1
-row new timeline-2; row late late-eval-2
+[ "$1" = short ] || { row new timeline-2; row late late-eval-2; }
 echo "== done $(($(date +%s)-S)) s"
