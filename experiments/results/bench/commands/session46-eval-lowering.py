@@ -1,17 +1,42 @@
-"""Session 46, CPU machine: how long the evaluation program takes to lower, as written
-(`member`: a while loop per member, vmapped) and in three variants: `member-batched` (every
-loop carry batched from the start, so vmap's while-loop rule needs no second fixpoint pass),
-`nested` (one loop for the whole program, episodes and members as two vmaps of the env step)
-and `flat` (one loop, one vmap over members x episodes). Hopper SAC+c.t., 16 members; the
-env step is first lowered once under a member vmap, as the learning program leaves its trace
-cache. Run from the repository root: `python experiments/results/bench/commands/
-session46-eval-lowering.py VARIANT [compile]`. Results: NOTES, "Next: where a cold run's wait
-goes"."""
+"""Session 46, CPU machine: how long the evaluation program takes to lower.
+
+`run-order [prof]`: the run's four programs lowered in its order (`programs.lowered_program`),
+each time printed; with `prof`, cProfile's top of the evaluation's lowering. The other
+variants lower the evaluation alone, as written (`member`: a while loop per member, vmapped)
+and three other ways: `member-batched` (every loop carry batched from the start, so vmap's
+while-loop rule needs no second fixpoint pass), `nested` (one loop for the whole program,
+episodes and members as two vmaps of the env step) and `flat` (one loop, one vmap over
+members x episodes); the env step is first lowered once under a member vmap, as the learning
+program leaves its trace cache. Hopper SAC+c.t., 16 members, the 200k-run settings. Run from
+the repository root: `python experiments/results/bench/commands/session46-eval-lowering.py
+VARIANT [compile]`. Results: NOTES, "Next: where a cold run's wait goes"."""
 import sys, time
 import jax, jax.numpy as jnp
 from ctjax import config, train, envs
 from ctjax.evaluate import make_evaluate
 variant = sys.argv[1]
+if variant == "run-order":
+    import cProfile, pstats
+    sys.path.insert(0, "experiments")
+    import bench
+    from ctjax import programs
+
+    class Args:
+        steps, warmup, devices = 200_000, 5000, 0
+
+    cfg = bench._cfg(Args, "hopper", "sac_ct", 16)
+    trainer, sharding, params, like, build_s = bench._built(cfg)
+    for key in programs.in_lowering_order(bench._program_keys(cfg, cfg.eval.every)):
+        profile = cProfile.Profile() if key[0] == "evaluate" and "prof" in sys.argv else None
+        t = time.perf_counter()
+        if profile:
+            profile.enable()
+        programs.lowered_program(trainer, key, like, params, sharding)
+        if profile:
+            profile.disable()
+            pstats.Stats(profile).sort_stats("cumulative").print_stats(30)
+        print(key, "lowered", round(time.perf_counter() - t, 2))
+    raise SystemExit
 cfg = config.parse(["env=hopper", "algo=sac_ct", "seeds=16", "steps=200000", "train.warmup=5000", "out=x"])
 env = envs.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations, cfg.physics.episode_length)
 agent = train.make_agent(cfg, env.obs_size, env.action_size)
