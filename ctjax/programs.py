@@ -2,14 +2,17 @@
 and waited for only when the run reaches them.
 
 A run has four programs, keyed ``(phase, length)``: ``("init", None)`` maps member params to
-the initial state; ``("warmup", n)``, ``("learn", n)`` and ``("evaluate", None)`` take
-``(state, params)``. Tracing holds the GIL, so the programs are lowered one after another, in
+the initial state; ``("warmup", n)`` and ``("learn", n)`` take ``(state, params)`` and donate
+the state; ``("evaluate", None)`` takes ``(state.agent, state.eval_key)`` and donates
+nothing. Tracing holds the GIL, so the programs are lowered one after another, in
 ``LOWERING_ORDER``: the learning program, the longest compile, first; then the two the run
 executes first, init and warm-up; the evaluation, needed at the end of the first learning
 chunk, last. XLA compiles each in its own thread as soon as it is lowered, and the run starts
 the init and the warm-up while the learning program is still compiling. The evaluation's
 compile starts once the learning program's has finished (``COMPILED_AFTER``), so that it runs
-beside the first learning chunk instead of taking CPU from the compile the run waits for.
+beside the first learning chunk instead of taking CPU from the compile the run waits for;
+where it is not done by that chunk's end, :mod:`ctjax.run` starts the next chunk and
+evaluates a copy of the first chunk's policy behind it (``Compiling.compiled`` tells).
 """
 
 from __future__ import annotations
@@ -41,6 +44,9 @@ def lowered_program(trainer, key, like, params, sharding):
     if phase == "init":
         return jax.jit(jax.vmap(trainer.init), in_shardings=sharding,
                        out_shardings=sharding).lower(params)
+    if phase == "evaluate":
+        return jax.jit(jax.vmap(trainer.evaluate), in_shardings=sharding,
+                       out_shardings=sharding).lower(like.agent, like.eval_key)
     return compile_members(getattr(trainer, phase), length, sharding).lower(like, params)
 
 
@@ -92,6 +98,10 @@ class Compiling:
     @property
     def done(self) -> bool:
         return not self._futures
+
+    def compiled(self, key) -> bool:
+        """Whether ``get(key)`` would return without waiting."""
+        return key not in self._futures or self._futures[key].done()
 
     @property
     def compile_s(self) -> float:

@@ -31,14 +31,12 @@ from ctjax import checkpoint, programs
 from ctjax import config as configuration
 from ctjax import devices
 from ctjax.config import Config, ConfigError
+from ctjax.logs import EVAL_COLUMNS, TRAIN_COLUMNS, Table, log_segment
 from ctjax.members import expand
 from ctjax.train import diverged, make_trainer
 
-EVAL_COLUMNS = ["step", "member", "seed", "variant", "return_mean", "return_std"]
-TRAIN_COLUMNS = ["step", "member", "seed", "variant", "phase", "episodes", "train_return",
-                 "nonfinite", "diverged", "critic_loss", "actor_loss", "q_mean", "alpha",
-                 "alpha_loss", "entropy", "beta", "distance", "disc_loss", "eps_mean"]
 RESUMABLE = ("steps", "devices")  # keys that resume= may change
+EVALUATE = ("evaluate", None)
 
 
 def schedule(cfg: Config) -> list[tuple[str, int, int]]:
@@ -90,41 +88,6 @@ def resumed_config(run_dir: Path, overrides: list[str]) -> Config:
     return cfg
 
 
-class _Table:
-    """A CSV file written row by row and flushed per chunk; ``rows`` counts the data rows.
-    Processes other than the first of a multi-host run count rows without writing."""
-
-    def __init__(self, path: Path, columns: list[str], keep_rows: int | None = None,
-                 enabled: bool = True):
-        self.rows, self._file = keep_rows or 0, None
-        if not enabled:
-            return
-        kept = []
-        if keep_rows is not None:  # resuming: drop the rows written after the checkpoint
-            with path.open(newline="") as file:
-                kept = [row for row in csv.reader(file) if row != columns][:keep_rows]
-        self._file = path.open("w", newline="")
-        csv.writer(self._file).writerows([columns, *kept])
-        self._file.flush()
-        self._writer = csv.DictWriter(self._file, columns, restval="", extrasaction="ignore")
-        self.rows = len(kept)
-
-    def write(self, rows: list[dict]) -> None:
-        if self._file is not None:
-            self._writer.writerows(rows)
-            self._file.flush()
-        self.rows += len(rows)
-
-    def close(self) -> None:
-        if self._file is not None:
-            self._file.close()
-
-
-def _scalar(value) -> float | int:
-    value = np.asarray(value).item()
-    return round(value, 6) if isinstance(value, float) else value
-
-
 def program_config(cfg: Config) -> Config:
     """``cfg`` without the settings no program depends on: the seed (data), the run directory
     and when checkpoints are taken."""
@@ -160,7 +123,7 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
         print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
     needed = {(phase, length) for phase, length, end in schedule(cfg) if end > start}
     if any(phase == "learn" for phase, _ in needed):
-        needed.add(("evaluate", None))
+        needed.add(EVALUATE)
     if not resume:
         needed.add(("init", None))
     missing = programs.in_lowering_order(needed - compiled.keys())
@@ -183,11 +146,11 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
         state = compiling.get(("init", None))(params)
     if writes:
         (out / "config.json").write_text(json.dumps(flat, indent=2) + "\n")
-    eval_log = _Table(out / "eval.csv", EVAL_COLUMNS, rows["eval"], writes)
-    train_log = _Table(out / "train.csv", TRAIN_COLUMNS, rows["train"], writes)
+    eval_log = Table(out / "eval.csv", EVAL_COLUMNS, rows["eval"], writes)
+    train_log = Table(out / "train.csv", TRAIN_COLUMNS, rows["train"], writes)
     who = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in members]
 
-    run_seconds, last_saved = 0.0, start
+    run_seconds, last_saved, deferred = 0.0, start, None
     bar = tqdm(total=len(members) * cfg.steps, initial=len(members) * start,
                unit="member-step", unit_scale=True, disable=not (progress and writes),
                dynamic_ncols=True)
@@ -197,29 +160,32 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
         waited, was_done = compiling.waited_s, compiling.done
         started = time.perf_counter()
         state, metrics = compiling.get((phase, length))(state, params)
-        if phase == "learn":  # its program may still compile while the chunk runs
-            evaluate = compiling.get(("evaluate", None), running=metrics)
-            state, evaluation = evaluate(state, params)
-            metrics = {**metrics, **evaluation}
-        metrics = devices.fetch(metrics)
+        finished = []  # (phase, length, end, metrics) of the segments logged now, in order
+        if deferred is not None:  # the last chunk's evaluation, run behind this chunk
+            last_length, last_end, last_metrics, policy = deferred
+            evaluation = compiling.get(EVALUATE, running=metrics)(*policy)
+            finished.append(("learn", last_length, last_end, {**last_metrics, **evaluation}))
+            deferred = None
+        stopping = stop_after is not None and stop_after <= end < cfg.steps
+        saving = end == cfg.steps or stopping or end - last_saved >= cfg.checkpoint.every
+        if phase == "learn":
+            policy = (state.agent, state.eval_key)
+            if saving or compiling.compiled(EVALUATE):
+                metrics = {**metrics, **compiling.get(EVALUATE, running=metrics)(*policy)}
+            else:  # rather than idle the device until the program is ready, run the next chunk
+                deferred = (length, end, metrics, _copied(policy))
+        if deferred is None:
+            finished.append((phase, length, end, metrics))
+        finished = [(*segment, devices.fetch(metrics)) for *segment, metrics in finished]
         wait = compiling.waited_s - waited
         run_seconds += time.perf_counter() - started - wait
         _leave_out(bar, wait)
         if writes and compiling.done and not was_done:
             bar.write(f"ctjax: compiled in {compiling.compile_s:.1f} s, of which the run "
                       f"waited {compiling.waited_s:.1f} s")
-        train_log.write([{**w, "phase": phase, **{k: _scalar(v[i]) for k, v in metrics.items()
-                                                  if k != "eval_returns"}}
-                         for i, w in enumerate(who)])
-        if "eval_returns" in metrics:
-            returns = np.asarray(metrics["eval_returns"])
-            eval_log.write([{"step": end, **w, "return_mean": _scalar(returns[i].mean()),
-                             "return_std": _scalar(returns[i].std())}
-                            for i, w in enumerate(who)])
-            bar.set_postfix(eval_return=f"{returns.mean():.1f}")
-        bar.update(len(members) * length)
-        stopping = stop_after is not None and stop_after <= end < cfg.steps
-        if end == cfg.steps or stopping or end - last_saved >= cfg.checkpoint.every:
+        for segment in finished:
+            log_segment(bar, train_log, eval_log, who, *segment)
+        if saving:
             meta = {"step": end, "rows": {"eval": eval_log.rows, "train": train_log.rows},
                     "identity": identity}
             checkpoint.save(out, end, state, meta, cfg.checkpoint.keep)
@@ -248,6 +214,12 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
           f"{compiling.compile_s:.1f} s (waited {compiling.waited_s:.1f} s), "
           f"{summary['timing']['member_steps_per_s']:.0f} member-steps/s; wrote {out}")
     return summary
+
+
+def _copied(tree):
+    """Copies of the arrays of ``tree`` on the same devices, which outlive the donation of
+    the originals to the next program."""
+    return jax.tree.map(lambda x: jax.device_put(x, x.sharding, may_alias=False), tree)
 
 
 def _leave_out(bar: tqdm, seconds: float) -> None:

@@ -6,10 +6,11 @@ run directory) lives in :mod:`ctjax.run`.
 
 Structure instead of conditionals (DESIGN §2): the warm-up of random actions is its own scan,
 and the policy delay is an inner scan of ``policy_delay`` critic steps followed by one actor
-step. Evaluation is a third program, run by the host after every learning chunk: kept apart, the
-programs (with the init program, a fourth) compile in background threads while earlier phases
-run (:mod:`ctjax.programs`), and the evaluation is compiled once for every chunk length. When no member uses continuous transitions,
-the discriminator and the temperature are left out of the program altogether.
+step. Evaluation is a third program, run by the host after every learning chunk on the policy
+and the key the chunk ends with: kept apart, the programs (with the init program, a fourth)
+compile in background threads while earlier phases run (:mod:`ctjax.programs`), and the
+evaluation is compiled once for every chunk length. When no member uses continuous
+transitions, the discriminator and the temperature are left out of the program altogether.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ class TrainState:
     env: EnvState
     key: jax.Array  # advanced by one split per stage; subkeys are used once
     step: jax.Array  # int32 env steps taken
+    eval_key: jax.Array  # split off at the end of each learning chunk for its evaluation
 
 
 class Trainer(NamedTuple):
@@ -49,7 +51,7 @@ class Trainer(NamedTuple):
     init: Callable[[MemberParams], TrainState]
     warmup: Callable[[TrainState, MemberParams, int], tuple[TrainState, dict]]
     learn: Callable[[TrainState, MemberParams, int], tuple[TrainState, dict]]
-    evaluate: Callable[[TrainState, MemberParams], tuple[TrainState, dict]]
+    evaluate: Callable[[Any, jax.Array], dict]
 
 
 def make_agent(cfg: Config, obs_size: int, action_size: int) -> Agent:
@@ -81,7 +83,8 @@ def make_trainer(cfg: Config, env: Env | None = None) -> Trainer:
         return TrainState(agent=agent.init(agent_key),
                           mixing=mixer.init(mixing_key, params.mixing),
                           buffer=replay.init(capacity, env.obs_size, env.action_size),
-                          env=env.reset(env_key), key=run_key, step=jnp.zeros((), jnp.int32))
+                          env=env.reset(env_key), key=run_key, step=jnp.zeros((), jnp.int32),
+                          eval_key=jnp.zeros_like(run_key))
 
     def interact(state: TrainState, action: jax.Array, key: jax.Array):
         env_state, out = env.step(state.env, action, key)
@@ -132,13 +135,15 @@ def make_trainer(cfg: Config, env: Env | None = None) -> Trainer:
         """``length`` env steps of learning (a multiple of the policy delay)."""
         state, metrics = jax.lax.scan(partial(learn_step, params), state,
                                       length=length // agent.policy_delay)
-        return state, _summarise(metrics, state)
-
-    def evaluate(state: TrainState, params: MemberParams):
-        """``eval.episodes`` deterministic episodes of the current policy: [episodes] returns."""
-        del params
         key, eval_key = jax.random.split(state.key)
-        return state.replace(key=key), {"eval_returns": run_episodes(state.agent, eval_key)}
+        return state.replace(key=key, eval_key=eval_key), _summarise(metrics, state)
+
+    def evaluate(agent_state: Any, eval_key: jax.Array) -> dict:
+        """``eval.episodes`` deterministic episodes of the policy in ``agent_state`` (a
+        chunk's ``state.agent``, with its ``state.eval_key``): ``eval_returns`` [episodes].
+        It reads no other part of the state, so that the run may evaluate a copy of the
+        policy while the next chunk, which donates the state, runs."""
+        return {"eval_returns": run_episodes(agent_state, eval_key)}
 
     return Trainer(init=init, warmup=warmup, learn=learn, evaluate=evaluate)
 

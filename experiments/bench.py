@@ -138,14 +138,15 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     startup_s = time.perf_counter() - started  # until the first learning step can start
     (state, metrics), learn_s = _timed(learn, state, params)
     evaluate = compiling.get(("evaluate", None))  # compiled beside the chunk, as in a run
-    (state, evaluation), eval_s = _timed(evaluate, state, params)
+    evaluation, eval_s = _timed(evaluate, state.agent, state.eval_key)
     early_eval = cfg.eval.every / chunk * learn_s + eval_s  # one eval.every span of the run
     full = {}
     if full_eval:
         env = envs.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
-        program = train.compile_members(train.make_trainer(cfg, _never_ending(env)).evaluate,
-                                        sharding=sharding).lower(state, params).compile()
-        (state, _), full["eval_full_length_s"] = _timed(program, state, params)
+        never_ending = train.make_trainer(cfg, _never_ending(env)).evaluate
+        program = jax.jit(jax.vmap(never_ending), in_shardings=sharding, out_shardings=sharding)
+        program = program.lower(state.agent, state.eval_key).compile()
+        _, full["eval_full_length_s"] = _timed(program, state.agent, state.eval_key)
         per_eval = cfg.eval.every / chunk * learn_s + full["eval_full_length_s"]
         full["member_steps_per_s_full_eval"] = round(m * cfg.eval.every / per_eval, 1)
     temp = {f"{phase}_temp_bytes":

@@ -4,8 +4,8 @@ A run trained with a cheap solver setting learns in that setting's physics; whet
 policies also hold up in the model's own setting is what decides if the cheap setting may be
 a default. This restores the newest checkpoint of ``RUN_DIR`` and evaluates every member's
 deterministic policy under each setting of ``--settings`` (``ITERxLS``, or ``xml`` for the
-model's own), with the same evaluation keys for every setting, so that the rows are paired
-episode for episode. One JSON file: the provenance (as ``bench.py``), then per setting and
+model's own), with the same evaluation keys for every setting (those of the run's last
+evaluation), so that the rows are paired episode for episode. One JSON file: the provenance (as ``bench.py``), then per setting and
 member the returns of ``--episodes`` episodes.
 
     python experiments/solver_returns.py runs/hopper-1x4 --settings 1x4,2x6,xml --out F.json
@@ -35,9 +35,9 @@ def evaluate_under(run_dir: Path, cfg: Config, setting: tuple[int, int], episode
     cfg = dataclasses.replace(cfg, physics=physics,
                               eval=dataclasses.replace(cfg.eval, episodes=episodes))
     members = expand(cfg)
-    trainer, _, params, like, _ = _built(cfg)
+    trainer, _, _, like, _ = _built(cfg)
     state, meta = checkpoint.restore(run_dir, like, checkpoint.identity(cfg, len(members), like))
-    _, out = jax.jit(jax.vmap(trainer.evaluate))(state, params)
+    out = jax.jit(jax.vmap(trainer.evaluate))(state.agent, state.eval_key)
     returns = np.asarray(devices.fetch(out["eval_returns"]))
     return {"step": meta["step"], "returns": returns.astype(np.float64).round(3).tolist(),
             "members": [{"member": m.index, "seed": m.seed, "variant": m.variant}

@@ -1,0 +1,75 @@
+"""Members: the seeds x variants that one compiled program trains side by side (DESIGN §2).
+
+Variants are the Cartesian product of the ``sweep.*`` lists, in command order; each variant gets
+``seeds`` members with seeds ``seed, seed + 1, ...``. Everything that differs between members
+is an array leaf of :class:`MemberParams` and is vmapped.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from dataclasses import dataclass
+
+import jax
+import numpy as np
+from flax import struct
+
+from ctjax.config import ALGOS, CTConfig, Config
+from ctjax.transitions import MixingParams
+
+
+@struct.dataclass
+class MemberParams:
+    seed: jax.Array  # int32
+    mixing: MixingParams
+
+
+@dataclass(frozen=True)
+class Member:
+    index: int
+    seed: int
+    variant: str
+    algo: str
+    ct: CTConfig
+
+
+def variants(cfg: Config) -> list[tuple[str, str, CTConfig]]:
+    """``(label, algo, ct settings)`` per variant, e.g. ``sac_ct[ct.tolerance=0.05]``."""
+    keys = [key for key, _ in cfg.sweep]
+    out = []
+    for combo in itertools.product(*(values for _, values in cfg.sweep)):
+        chosen = dict(zip(keys, combo))
+        algo = chosen.pop("algo", cfg.algo)
+        ct = dataclasses.replace(cfg.ct, **{k.split(".")[1]: v for k, v in chosen.items()})
+        tags = " ".join(f"{k}={v}" for k, v in chosen.items())
+        out.append((f"{algo}[{tags}]" if tags else algo, algo, ct))
+    return out
+
+
+def uses_mixing(cfg: Config) -> bool:
+    """Whether any member of ``cfg`` trains with continuous transitions."""
+    return any(ALGOS[algo][1] for _, algo, _ in variants(cfg))
+
+
+def expand(cfg: Config) -> list[Member]:
+    members = []
+    for label, algo, ct in variants(cfg):
+        for offset in range(cfg.seeds):
+            members.append(Member(index=len(members), seed=cfg.seed + offset, variant=label,
+                                  algo=algo, ct=ct))
+    return members
+
+
+def member_params(members: list[Member]) -> MemberParams:
+    """Stacks the members' settings into arrays with a leading [members] axis."""
+    column = lambda f, dtype: np.asarray([f(m) for m in members], dtype)
+    mixing = MixingParams(
+        enabled=column(lambda m: ALGOS[m.algo][1], bool),
+        tolerance=column(lambda m: m.ct.tolerance, np.float32),
+        beta=column(lambda m: m.ct.beta, np.float32),
+        tune_beta=column(lambda m: m.ct.tune_beta, bool),
+        random_pairs=column(lambda m: m.ct.pairs == "random", bool),
+        uniform_ratio=column(lambda m: m.ct.ratio == "uniform", bool),
+    )
+    return MemberParams(seed=column(lambda m: m.seed, np.int32), mixing=mixing)

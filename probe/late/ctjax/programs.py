@@ -1,0 +1,146 @@
+"""The run's compiled programs: lowered on the host, compiled by XLA in background threads,
+and waited for only when the run reaches them.
+
+A run has four programs, keyed ``(phase, length)``: ``("init", None)`` maps member params to
+the initial state; ``("warmup", n)``, ``("learn", n)`` and ``("evaluate", None)`` take
+``(state, params)``. The main thread lowers the learning program, the longest compile, first;
+then the two the run executes first, init and warm-up (``LOWERING_ORDER``). XLA compiles each
+in its own thread as soon as it is lowered, and the run starts the init and the warm-up while
+the learning program is still compiling. The evaluation, needed only at the end of the first
+learning chunk, is the slowest to lower (vmap batching its per-member episode loop), so its
+thread lowers it too (``LOWERED_IN_THREAD``), off the path to the init; its compile starts
+once the learning program's has finished (``COMPILED_AFTER``), so that it runs beside the
+first learning chunk instead of taking CPU from the compile the run waits for.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from concurrent.futures import Future, ThreadPoolExecutor
+from functools import partial
+
+import jax
+
+from ctjax import devices
+from ctjax.members import member_params
+from ctjax.train import compile_members
+
+LOWERING_ORDER = ("learn", "init", "warmup", "evaluate")
+COMPILED_AFTER = {"evaluate": "learn"}  # phase: the phase whose compile it waits for
+LOWERED_IN_THREAD = {"evaluate"}  # lowered by its compile thread, not the caller's
+
+
+def placed(trainer, members, sharding):
+    """``(params, like)``: the members' params on their devices and the initial state's
+    shapes and shardings, the arguments every program is lowered for."""
+    params = devices.place(member_params(members), sharding)
+    return params, devices.abstract(jax.eval_shape(jax.vmap(trainer.init), params), sharding)
+
+
+def lowered_program(trainer, key, like, params, sharding):
+    """The program of ``key = (phase, length)``, lowered for ``like`` and ``params``."""
+    phase, length = key
+    if phase == "init":
+        return jax.jit(jax.vmap(trainer.init), in_shardings=sharding,
+                       out_shardings=sharding).lower(params)
+    return compile_members(getattr(trainer, phase), length, sharding).lower(like, params)
+
+
+def in_lowering_order(keys) -> list:
+    """``keys`` by ``LOWERING_ORDER``; of two learning programs the longer first, since every
+    chunk of a run but the last has the longest length (``eval.every``)."""
+    return sorted(keys, key=lambda key: (LOWERING_ORDER.index(key[0]), -(key[1] or 0)))
+
+
+def _compiled_at(lowered, after: Future | None = None) -> tuple:
+    if after is not None:
+        after.exception()  # waits; a failed compile raises where its own program is fetched
+    executable = lowered.compile()
+    return executable, time.perf_counter()
+
+
+def _lowered(lower, events: dict):
+    lowering = time.perf_counter()
+    lowered = lower()
+    events["lowered_s"] = time.perf_counter() - lowering
+    return lowered
+
+
+def _lowered_and_compiled_at(lower, events: dict, after: Future | None = None) -> tuple:
+    return _compiled_at(_lowered(lower, events), after)
+
+
+class Compiling:
+    """The programs of ``keys`` not yet in ``ready``, lowered now and compiling in threads.
+
+    ``get(key)`` returns a program, first waiting for its compile if it is still running, and
+    adds it to ``ready`` (a cache that outlives this object). ``waited_s`` is the time the
+    caller, and so the accelerator, sat idle for the compiler: the lowering here and the waits
+    in ``get`` (``get(key, running=arrays)`` first waits for ``arrays``, still being computed,
+    and leaves that time out). ``compile_s`` is the wall time from the first lowering to the
+    last compile finished (once ``done``). ``timeline()`` says, per program, where that time
+    went: what the run waits for is the critical path through these events."""
+
+    def __init__(self, trainer, keys, like, params, sharding, ready: dict):
+        self.ready, self.waited_s = ready, 0.0
+        self.missing = in_lowering_order(set(keys) - ready.keys())
+        self._started = self._finished = time.perf_counter()
+        self._futures: dict[tuple, Future] = {}
+        self._events: dict[tuple, dict[str, float]] = {}
+        if not self.missing:
+            return
+        pool = ThreadPoolExecutor(max_workers=min(len(self.missing), os.cpu_count() or 1))
+        try:
+            for key in self.missing:
+                after = next((future for (phase, _), future in self._futures.items()
+                              if phase == COMPILED_AFTER.get(key[0])), None)
+                lower = partial(lowered_program, trainer, key, like, params, sharding)
+                self._events[key] = {}
+                if key[0] in LOWERED_IN_THREAD:
+                    self._futures[key] = pool.submit(_lowered_and_compiled_at, lower,
+                                                     self._events[key], after)
+                    continue
+                lowered = _lowered(lower, self._events[key])
+                self._futures[key] = pool.submit(_compiled_at, lowered, after)
+        finally:
+            pool.shutdown(wait=False)  # its threads end with their compiles
+        self.waited_s = time.perf_counter() - self._started
+
+    @property
+    def done(self) -> bool:
+        return not self._futures
+
+    @property
+    def compile_s(self) -> float:
+        return self._finished - self._started
+
+    def get(self, key, running=None):
+        future = self._futures.pop(key, None)
+        if future is not None:
+            if running is not None and not future.done():
+                jax.block_until_ready(running)
+            waiting = time.perf_counter()
+            self.ready[key], finished = future.result()
+            fetched = time.perf_counter()
+            self.waited_s += fetched - waiting
+            self._finished = max(self._finished, finished)
+            self._events[key].update(compiled_at_s=finished - self._started,
+                                     fetched_at_s=fetched - self._started,
+                                     waited_s=fetched - waiting)
+        return self.ready[key]
+
+    def timeline(self) -> dict:
+        """Per program this object lowered, named ``phase`` or ``phase_length``: its lowering
+        time (``lowered_s``); once the run has fetched it, also when its compile finished and
+        when the fetch returned (``compiled_at_s``, ``fetched_at_s``: seconds from the first
+        lowering) and how long the fetch waited (``waited_s``)."""
+        return {phase if length is None else f"{phase}_{length}":
+                {name: round(seconds, 2) for name, seconds in events.items()}
+                for (phase, length), events in self._events.items()}
+
+    def wait_all(self) -> dict:
+        """Every program, compiled: ``{key: executable}``."""
+        for key in list(self._futures):
+            self.get(key)
+        return self.ready
