@@ -119,7 +119,8 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     chunk of ``chunk`` steps and one evaluation as ``ctjax.run`` does: each as soon as its
     program is compiled, so that the warm-up runs while the learning program compiles and the
     evaluation compiles while the chunk runs (``compile_wait_s`` counts what the chunk did not
-    hide). With ``overlap=False`` nothing runs before every program is compiled (the run
+    hide; a run would have the second chunk hide the rest of the evaluation's compile, which
+    this one-chunk measure leaves counted, see the evaluation's ``waited_s``). With ``overlap=False`` nothing runs before every program is compiled (the run
     before change 8).
 
     The evaluation of a fresh policy ends early (hopper falls within ~20 steps); with
