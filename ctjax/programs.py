@@ -41,13 +41,11 @@ def placed(trainer, members, sharding):
 def lowered_program(trainer, key, like, params, sharding):
     """The program of ``key = (phase, length)``, lowered for ``like`` and ``params``."""
     phase, length = key
-    if phase == "init":
-        return jax.jit(jax.vmap(trainer.init), in_shardings=sharding,
-                       out_shardings=sharding).lower(params)
-    if phase == "evaluate":
-        return jax.jit(jax.vmap(trainer.evaluate), in_shardings=sharding,
-                       out_shardings=sharding).lower(like.agent, like.eval_key)
-    return compile_members(getattr(trainer, phase), length, sharding).lower(like, params)
+    if phase in ("warmup", "learn"):
+        return compile_members(getattr(trainer, phase), length, sharding).lower(like, params)
+    args = (params,) if phase == "init" else (like.agent, like.eval_key)
+    return jax.jit(jax.vmap(getattr(trainer, phase)), in_shardings=sharding,
+                   out_shardings=sharding).lower(*args)
 
 
 def in_lowering_order(keys) -> list:

@@ -120,8 +120,8 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     program is compiled, so that the warm-up runs while the learning program compiles and the
     evaluation compiles while the chunk runs (``compile_wait_s`` counts what the chunk did not
     hide; a run would have the second chunk hide the rest of the evaluation's compile, which
-    this one-chunk measure leaves counted, see the evaluation's ``waited_s``). With ``overlap=False`` nothing runs before every program is compiled (the run
-    before change 8).
+    this one-chunk measure leaves counted, see the evaluation's ``waited_s``). With
+    ``overlap=False`` nothing runs before every program is compiled (the run before change 8).
 
     The evaluation of a fresh policy ends early (hopper falls within ~20 steps); with
     ``full_eval`` an evaluation whose episodes never terminate is timed too: the cost of
@@ -144,9 +144,8 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     full = {}
     if full_eval:
         env = envs.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
-        never_ending = train.make_trainer(cfg, _never_ending(env)).evaluate
-        program = jax.jit(jax.vmap(never_ending), in_shardings=sharding, out_shardings=sharding)
-        program = program.lower(state.agent, state.eval_key).compile()
+        program = programs.lowered_program(train.make_trainer(cfg, _never_ending(env)),
+                                           ("evaluate", None), like, params, sharding).compile()
         _, full["eval_full_length_s"] = _timed(program, state.agent, state.eval_key)
         per_eval = cfg.eval.every / chunk * learn_s + full["eval_full_length_s"]
         full["member_steps_per_s_full_eval"] = round(m * cfg.eval.every / per_eval, 1)

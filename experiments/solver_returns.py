@@ -5,8 +5,8 @@ policies also hold up in the model's own setting is what decides if the cheap se
 a default. This restores the newest checkpoint of ``RUN_DIR`` and evaluates every member's
 deterministic policy under each setting of ``--settings`` (``ITERxLS``, or ``xml`` for the
 model's own), with the same evaluation keys for every setting (those of the run's last
-evaluation), so that the rows are paired episode for episode. One JSON file: the provenance (as ``bench.py``), then per setting and
-member the returns of ``--episodes`` episodes.
+evaluation), so that the rows are paired episode for episode. One JSON file: the provenance
+(as ``bench.py``), then per setting and member the returns of ``--episodes`` episodes.
 
     python experiments/solver_returns.py runs/hopper-1x4 --settings 1x4,2x6,xml --out F.json
 """
