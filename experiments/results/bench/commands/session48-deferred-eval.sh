@@ -1,7 +1,8 @@
 # Session 48 (2026-12-20): the main job's compile wait, cold, with change 11 (the checkout: the
 # first evaluation runs behind the next chunk while its program compiles) and before it
 # (b78f352, from probe/base/, made on the CPU machine with
-# `git archive b78f352 ctjax | tar -x -C probe/base`), alternating, then the learning program's
+# `git archive b78f352 ctjax | tar -x -C probe/base`; probe/ is ignored, so the device call names
+# it in `carry`), alternating, then the learning program's
 # compile alone (to place the host beside earlier ones; left out with the argument `short`).
 # Run from the repository root after the wheel install line and
 # `export CTJAX_COMMIT=<the checkout's commit> PYTHONUNBUFFERED=1`. Every row is a fresh
