@@ -1,9 +1,9 @@
 """Session 50, CPU machine: the learning program's lowering with the member vmap outside the
 chunk's scan, as `programs.lowered_program` builds it (`jit(vmap(scan(learn_step)))`), against
 inside it (`jit(scan(vmap(learn_step)))`, which spares the scan's batching rule a pass over its
-body). Hopper SAC+c.t., 16 members, the 200k-run settings, 5000-step chunk (SAC's policy delay is 1,
-so a chunk's length is its number of learn steps). The inside variant
-needs the per-member step, which `make_trainer` keeps to itself: make a patched copy first,
+body). Hopper SAC+c.t., 16 members, the 200k-run settings, 5000-step chunk (SAC's policy delay
+is 1, so a chunk's length is its number of learn steps). The inside variant needs the
+per-member step, which `make_trainer` keeps to itself: make a patched copy first,
   mkdir -p probe/inside && git archive 8d8156e ctjax | tar -x -C probe/inside
   patch -d probe/inside -p1 < experiments/results/bench/commands/session50-vmap-inside.patch
 then, from the repository root, one fresh process per row: `PYTHONPATH=probe/inside python
