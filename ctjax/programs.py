@@ -10,9 +10,9 @@ executes first, init and warm-up; the evaluation, needed at the end of the first
 chunk, last. XLA compiles each in its own thread as soon as it is lowered, and the run starts
 the init and the warm-up while the learning program is still compiling. The evaluation's
 compile starts once the learning program's has finished (``COMPILED_AFTER``), so that it runs
-beside the first learning chunk instead of taking CPU from the compile the run waits for;
-where it is not done by that chunk's end, :mod:`ctjax.run` starts the next chunk and
-evaluates a copy of the first chunk's policy behind it (``Compiling.compiled`` tells).
+beside the first learning chunk instead of taking CPU from the compile the run waits for.
+On a GPU the evaluation compiles without GEMM autotuning (``compile_options``), unless
+``XLA_FLAGS`` sets the level, so that its compile is done by that chunk's end.
 """
 
 from __future__ import annotations
@@ -54,10 +54,22 @@ def in_lowering_order(keys) -> list:
     return sorted(keys, key=lambda key: (LOWERING_ORDER.index(key[0]), -(key[1] or 0)))
 
 
-def _compiled_at(lowered, after: Future | None = None) -> tuple:
+def compile_options(phase: str, backend: str, xla_flags: str) -> dict:
+    """XLA options for the compile of ``phase``'s program on ``backend``: on a GPU, the
+    evaluation's GEMMs untuned (level 0). Autotuning times candidate kernels on the GPU, and
+    the evaluation compiles beside a learning chunk; its compile ended a few seconds after
+    whichever chunk was running, and the run waited for it there (NOTES, change 11 and "Probe:
+    the evaluation compiled without GEMM autotuning", which also has the evaluation's time at
+    either level). A level in ``xla_flags`` (the ``XLA_FLAGS`` variable) is left to rule."""
+    if phase != "evaluate" or backend != "gpu" or "xla_gpu_autotune_level" in xla_flags:
+        return {}
+    return {"xla_gpu_autotune_level": 0}
+
+
+def _compiled_at(lowered, after: Future | None = None, options: dict | None = None) -> tuple:
     if after is not None:
         after.exception()  # waits; a failed compile raises where its own program is fetched
-    executable = lowered.compile()
+    executable = lowered.compile(compiler_options=options or None)
     return executable, time.perf_counter()
 
 
@@ -88,7 +100,9 @@ class Compiling:
                 self._events[key] = {"lowered_s": time.perf_counter() - lowering}
                 after = next((future for (phase, _), future in self._futures.items()
                               if phase == COMPILED_AFTER.get(key[0])), None)
-                self._futures[key] = pool.submit(_compiled_at, lowered, after)
+                options = compile_options(key[0], jax.default_backend(),
+                                          os.environ.get("XLA_FLAGS", ""))
+                self._futures[key] = pool.submit(_compiled_at, lowered, after, options)
         finally:
             pool.shutdown(wait=False)  # its threads end with their compiles
         self.waited_s = time.perf_counter() - self._started
@@ -96,10 +110,6 @@ class Compiling:
     @property
     def done(self) -> bool:
         return not self._futures
-
-    def compiled(self, key) -> bool:
-        """Whether ``get(key)`` would return without waiting."""
-        return key not in self._futures or self._futures[key].done()
 
     @property
     def compile_s(self) -> float:

@@ -150,7 +150,7 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     train_log = Table(out / "train.csv", TRAIN_COLUMNS, rows["train"], writes)
     who = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in members]
 
-    run_seconds, last_saved, deferred = 0.0, start, None
+    run_seconds, last_saved = 0.0, start
     bar = tqdm(total=len(members) * cfg.steps, initial=len(members) * start,
                unit="member-step", unit_scale=True, disable=not (progress and writes),
                dynamic_ncols=True)
@@ -160,31 +160,19 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
         waited, was_done = compiling.waited_s, compiling.done
         started = time.perf_counter()
         state, metrics = compiling.get((phase, length))(state, params)
-        finished = []  # (phase, length, end, metrics) of the segments logged now, in order
-        if deferred is not None:  # the last chunk's evaluation, run behind this chunk
-            last_length, last_end, last_metrics, policy = deferred
-            evaluation = compiling.get(EVALUATE, running=metrics)(*policy)
-            finished.append(("learn", last_length, last_end, {**last_metrics, **evaluation}))
-            deferred = None
-        stopping = stop_after is not None and stop_after <= end < cfg.steps
-        saving = end == cfg.steps or stopping or end - last_saved >= cfg.checkpoint.every
-        if phase == "learn":
-            policy = (state.agent, state.eval_key)
-            if saving or compiling.compiled(EVALUATE):
-                metrics = {**metrics, **compiling.get(EVALUATE, running=metrics)(*policy)}
-            else:  # rather than idle the device until the program is ready, run the next chunk
-                deferred = (length, end, metrics, _copied(policy))
-        if deferred is None:
-            finished.append((phase, length, end, metrics))
-        finished = [(*segment, devices.fetch(metrics)) for *segment, metrics in finished]
+        if phase == "learn":  # its program may still compile while the chunk runs
+            evaluate = compiling.get(EVALUATE, running=metrics)
+            metrics = {**metrics, **evaluate(state.agent, state.eval_key)}
+        metrics = devices.fetch(metrics)
         wait = compiling.waited_s - waited
         run_seconds += time.perf_counter() - started - wait
         _leave_out(bar, wait)
         if writes and compiling.done and not was_done:
             bar.write(f"ctjax: compiled in {compiling.compile_s:.1f} s, of which the run "
                       f"waited {compiling.waited_s:.1f} s")
-        for segment in finished:
-            log_segment(bar, train_log, eval_log, who, *segment)
+        log_segment(bar, train_log, eval_log, who, phase, length, end, metrics)
+        stopping = stop_after is not None and stop_after <= end < cfg.steps
+        saving = end == cfg.steps or stopping or end - last_saved >= cfg.checkpoint.every
         if saving:
             meta = {"step": end, "rows": {"eval": eval_log.rows, "train": train_log.rows},
                     "identity": identity}
@@ -214,12 +202,6 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
           f"{compiling.compile_s:.1f} s (waited {compiling.waited_s:.1f} s), "
           f"{summary['timing']['member_steps_per_s']:.0f} member-steps/s; wrote {out}")
     return summary
-
-
-def _copied(tree):
-    """Copies of the arrays of ``tree`` on the same devices, which outlive the donation of
-    the originals to the next program."""
-    return jax.tree.map(lambda x: jax.device_put(x, x.sharding, may_alias=False), tree)
 
 
 def _leave_out(bar: tqdm, seconds: float) -> None:

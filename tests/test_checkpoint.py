@@ -41,22 +41,6 @@ def test_same_command_twice_gives_identical_logs(hopper_run, tmp_path):
     assert _logs(again) == _logs(out)
 
 
-def test_an_evaluation_run_behind_the_next_chunk_logs_what_one_run_in_step_does(
-        hopper_run, tmp_path, monkeypatch):
-    """While the evaluation's program compiles, a chunk that takes no checkpoint has a copy of
-    its policy evaluated behind the next chunk instead of idling the device."""
-    out, argv = hopper_run
-    monkeypatch.setattr(programs.Compiling, "compiled", lambda self, key: False)
-    copied, copies = run._copied, []
-    monkeypatch.setattr(run, "_copied", lambda tree: copies.append(tree) or copied(tree))
-    behind = tmp_path / "behind"
-    assert run.main([*argv, "checkpoint.every=1000", f"out={behind}"]) == 0
-    assert len(copies) == 1  # the chunk ending at 80; the last one, at 120, checkpoints
-    assert _logs(behind) == _logs(out)
-    jax.tree.map(lambda a, b: np.testing.assert_array_equal(np.asarray(a), np.asarray(b)),
-                 _restored(out, argv)[0], _restored(behind, [*argv, f"out={behind}"])[0])
-
-
 def test_run_stopped_at_each_checkpoint_and_resumed_is_bit_identical(hopper_run, tmp_path, capsys):
     out, argv = hopper_run
     split = tmp_path / "split"

@@ -14,7 +14,7 @@ class _Lowered:
     def __init__(self, key):
         self.key, self.release, self.started = key, threading.Event(), threading.Event()
 
-    def compile(self):
+    def compile(self, compiler_options=None):
         self.started.set()
         assert self.release.wait(timeout=30)
         return f"executable {self.key}"
@@ -111,3 +111,10 @@ def test_runs_that_differ_in_seed_directory_or_checkpoints_share_their_programs(
     for other in (["steps=160"], ["eval.every=40"], ["train.hidden_size=16"]):
         assert run.program_config(config.parse([*base, "out=a", *other])) != run.program_config(
             same[0]), other
+
+
+def test_on_a_gpu_only_the_evaluation_compiles_without_gemm_autotuning_unless_xla_flags_set_it():
+    assert programs.compile_options("evaluate", "gpu", "") == {"xla_gpu_autotune_level": 0}
+    assert programs.compile_options("learn", "gpu", "") == {}
+    assert programs.compile_options("evaluate", "gpu", "--xla_gpu_autotune_level=4") == {}
+    assert programs.compile_options("evaluate", "cpu", "") == {}
