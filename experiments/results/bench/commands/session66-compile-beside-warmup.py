@@ -8,6 +8,9 @@ compiled in a thread while the main thread
   idle   waits;
   busy   runs the warm-up program again and again, as a run does, until the compile is done;
   spin   spins in Python (holding the GIL between switches);
+  busyN  runs the warm-up N times (N from 1 to 9), then waits (`warmups_ended_at_s`: when each
+         ended, in seconds from the compile's start; added after the first call's `busy` rows
+         did not end);
 and `idle0`, `busy0` the same with the learning program at `xla_gpu_autotune_level` 0 (no
 kernel is timed on the GPU). One JSON line per process:
 
@@ -60,14 +63,15 @@ compile_done = pool.submit(lambda: (lowered.compile(compiler_options=options),
                                     time.perf_counter() - started)[1])
 warmups = []
 while not compile_done.done():
-    if mode.startswith("busy"):
+    if mode.startswith("busy") and len(warmups) < int(mode[4:].rstrip("0") or 10**9):
         began = time.perf_counter()
         state, _ = jax.block_until_ready(first["warmup"](state, params))
         warmups.append(time.perf_counter() - began)
+        row.setdefault("warmups_ended_at_s", []).append(round(time.perf_counter() - started, 2))
     elif mode == "spin":
         sum(range(10_000))
     else:
-        time.sleep(0.01)
+        time.sleep(0.01)  # also `busyN`, once N warm-ups have run
 row["learn_compile_s"] = round(compile_done.result(), 2)
 row["warmups_beside"] = len(warmups)
 row["warmup_beside_s"] = [round(seconds, 3) for seconds in warmups]
