@@ -195,8 +195,7 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
                             "diverged": jax.jit(jax.vmap(diverged))(state)})
     if not writes:
         return None
-    _log_compile(out, start, compiling)
-    timing = {**_compile_timing(compiling), "run_s": round(run_seconds, 2),
+    timing = {**_log_compile(out, start, compiling), "run_s": round(run_seconds, 2),
               "member_steps_per_s": len(members) * (cfg.steps - start) / max(run_seconds, 1e-9),
               "resumed_at": start, "devices": sharding.mesh.size}
     summary = _summary(cfg, members, out, health, timing)
@@ -207,19 +206,18 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     return summary
 
 
-def _compile_timing(compiling: programs.Compiling) -> dict:
-    return {"compile_s": round(compiling.compile_s, 2),
-            "compile_wait_s": round(compiling.waited_s, 2), "programs": compiling.timeline()}
-
-
-def _log_compile(out: Path, start: int, compiling: programs.Compiling) -> None:
+def _log_compile(out: Path, start: int, compiling: programs.Compiling) -> dict:
     """Appends this process's compile timing, as it stands when the process ends its run or
-    stops, to ``compile.jsonl``: a run stopped and resumed keeps every process's, where
-    ``summary.json`` has only the last one's. A process stopped before its last compile was
-    fetched says so (``all_compiled``): its ``compile_s`` then ends at the last one fetched."""
-    line = {"resumed_at": start, "all_compiled": compiling.done, **_compile_timing(compiling)}
+    stops, to ``compile.jsonl`` and returns it for ``summary.json``: a run stopped and resumed
+    keeps every process's, where ``summary.json`` has only the last one's. A process stopped
+    before its last compile was fetched says so (``all_compiled``): its ``compile_s`` then ends
+    at the last one fetched."""
+    timing = {"compile_s": round(compiling.compile_s, 2),
+              "compile_wait_s": round(compiling.waited_s, 2), "programs": compiling.timeline()}
+    line = {"resumed_at": start, "all_compiled": compiling.done, **timing}
     with (out / "compile.jsonl").open("a") as file:
         file.write(json.dumps(line) + "\n")
+    return timing
 
 
 def _leave_out(bar: tqdm, seconds: float) -> None:
