@@ -12,7 +12,11 @@ the init and the warm-up while the learning program is still compiling. The eval
 compile starts once the learning program's has finished (``COMPILED_AFTER``), so that it runs
 beside the first learning chunk instead of taking CPU from the compile the run waits for.
 On a GPU the evaluation compiles without GEMM autotuning (``compile_options``), unless
-``XLA_FLAGS`` sets the level, so that its compile is done by that chunk's end.
+``XLA_FLAGS`` sets the level, so that its compile is done by that chunk's end. The warm-up
+runs as several executions of a shorter program (``warmup_pieces``), with the card left
+idle between them while the learning program autotunes (``warmed_up``), so that its
+autotuning, which needs the GPU between executions, is not held back until the whole warm-up
+has run.
 """
 
 from __future__ import annotations
@@ -29,6 +33,47 @@ from ctjax.train import compile_members
 
 LOWERING_ORDER = ("learn", "init", "warmup", "evaluate")
 COMPILED_AFTER = {"evaluate": "learn"}  # phase: the phase whose compile it waits for
+WARMUP_PIECE = 50  # env steps per execution of the warm-up program
+CARD_GAP_S = 0.005  # the card left idle after a warm-up piece while the autotuner waits for it
+
+
+def warmup_pieces(steps: int) -> tuple[int, int]:
+    """``(count, length)``: a warm-up of ``steps`` env steps as ``count`` executions of the
+    ``length``-step warm-up program, one after another. Every GPU execution holds XLA's
+    per-device lock in shared mode while its host side runs, and the GEMM autotuner takes it
+    exclusively to time each fusion's candidates, one fusion at a time; a warm-up run as one
+    10-16 s execution kept the learning program's compile waiting until its end (NOTES,
+    "Probe: a host as slow as session 45's slowest"). Between pieces of ``WARMUP_PIECE`` steps,
+    left idle by ``warmed_up``, the autotuner times the next fusion. A warm-up that is not a
+    multiple of ``WARMUP_PIECE`` runs as one execution."""
+    if steps > WARMUP_PIECE and steps % WARMUP_PIECE == 0:
+        return steps // WARMUP_PIECE, WARMUP_PIECE
+    return 1, steps
+
+
+def program_key(phase: str, length: int) -> tuple[str, int]:
+    """The program a segment of ``phase`` and ``length`` env steps runs: for the warm-up, the
+    program of one piece (``warmup_pieces``)."""
+    return (phase, warmup_pieces(length)[1]) if phase == "warmup" else (phase, length)
+
+
+def warmed_up(program, state, params, steps: int, autotuning=lambda: False) -> tuple:
+    """``(state, summaries)``: the warm-up of ``steps`` env steps, run as its pieces with the
+    piece's compiled ``program``; one summary per piece, still on the device.
+
+    While ``autotuning()`` says a compile beside it times kernels on the card, each piece is
+    waited for and the card left idle for ``CARD_GAP_S`` before the next: dispatched back to
+    back, the pieces held the autotuner out as one execution did; with the gap the learning
+    program was ready at most 2.1 s after the warm-up instead of 4-9 s, and a cold run waited
+    4-8 s less (NOTES, session 73). Once it says no, the rest go back to back."""
+    summaries = []
+    for _ in range(warmup_pieces(steps)[0]):
+        state, summary = program(state, params)
+        summaries.append(summary)
+        if autotuning():
+            jax.block_until_ready(state)
+            time.sleep(CARD_GAP_S)
+    return state, summaries
 
 
 def placed(trainer, members, sharding):
@@ -90,9 +135,11 @@ class Compiling:
         self._started = self._finished = time.perf_counter()
         self._futures: dict[tuple, Future] = {}
         self._events: dict[tuple, dict[str, float]] = {}
+        self._times_kernels: dict[tuple, bool] = {}
         if not self.missing:
             return
         pool = ThreadPoolExecutor(max_workers=min(len(self.missing), os.cpu_count() or 1))
+        backend, xla_flags = jax.default_backend(), os.environ.get("XLA_FLAGS", "")
         try:
             for key in self.missing:
                 lowering = time.perf_counter()
@@ -100,8 +147,10 @@ class Compiling:
                 self._events[key] = {"lowered_s": time.perf_counter() - lowering}
                 after = next((future for (phase, _), future in self._futures.items()
                               if phase == COMPILED_AFTER.get(key[0])), None)
-                options = compile_options(key[0], jax.default_backend(),
-                                          os.environ.get("XLA_FLAGS", ""))
+                options = compile_options(key[0], backend, xla_flags)
+                self._times_kernels[key] = (backend == "gpu" and "xla_gpu_autotune_level=0"
+                                            not in xla_flags and options.get(
+                                                "xla_gpu_autotune_level") != 0)
                 self._futures[key] = pool.submit(_compiled_at, lowered, after, options)
         finally:
             pool.shutdown(wait=False)  # its threads end with their compiles
@@ -110,6 +159,12 @@ class Compiling:
     @property
     def done(self) -> bool:
         return not self._futures
+
+    def autotuning(self, phase: str) -> bool:
+        """Whether a program of ``phase`` is still compiling with its GEMM autotuning timing
+        kernels on the card (on a GPU, at a level above 0)."""
+        return any(key[0] == phase and self._times_kernels[key] and not future.done()
+                   for key, future in self._futures.items())
 
     @property
     def compile_s(self) -> float:

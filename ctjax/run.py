@@ -35,7 +35,7 @@ from ctjax import devices
 from ctjax.config import Config, ConfigError
 from ctjax.logs import EVAL_COLUMNS, TRAIN_COLUMNS, Table, log_segment
 from ctjax.members import expand
-from ctjax.train import diverged, make_trainer
+from ctjax.train import diverged, make_trainer, merged_warmup
 
 RESUMABLE = ("steps", "devices")  # keys that resume= may change
 EVALUATE = ("evaluate", None)
@@ -123,7 +123,8 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     flat = configuration.flatten(cfg)
     if writes:
         print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
-    needed = {(phase, length) for phase, length, end in schedule(cfg) if end > start}
+    needed = {programs.program_key(phase, length)
+              for phase, length, end in schedule(cfg) if end > start}
     if any(phase == "learn" for phase, _ in needed):
         needed.add(EVALUATE)
     if not resume:
@@ -131,8 +132,7 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
     missing = programs.in_lowering_order(needed - compiled.keys())
     if writes and missing:  # a first compile takes tens of seconds: say what the pause is
         cache = jax.config.jax_compilation_cache_dir
-        names = [phase if length is None else f"{phase} ({length} steps)"
-                 for phase, length in missing]
+        names = [_program_name(cfg, key) for key in missing]
         print(f"ctjax: compiling {', '.join(names)}"
               + (f" (cached in {cache} for repeat runs)" if cache else "")
               + "; each phase starts once its program is ready", flush=True)
@@ -161,11 +161,15 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
             continue
         waited, was_done = compiling.waited_s, compiling.done
         started = time.perf_counter()
-        state, metrics = compiling.get((phase, length))(state, params)
-        if phase == "learn":  # its program may still compile while the chunk runs
-            evaluate = compiling.get(EVALUATE, running=metrics)
-            metrics = {**metrics, **evaluate(state.agent, state.eval_key)}
-        metrics = devices.fetch(metrics)
+        program = compiling.get(programs.program_key(phase, length))
+        if phase == "warmup":
+            state, summaries = programs.warmed_up(
+                program, state, params, length, lambda: compiling.autotuning("learn"))
+            metrics = merged_warmup(devices.fetch(summaries))
+        else:
+            state, metrics = program(state, params)
+            evaluate = compiling.get(EVALUATE, running=metrics)  # may compile beside the chunk
+            metrics = devices.fetch({**metrics, **evaluate(state.agent, state.eval_key)})
         wait = compiling.waited_s - waited
         run_seconds += time.perf_counter() - started - wait
         _leave_out(bar, wait)
@@ -218,6 +222,14 @@ def _log_compile(out: Path, start: int, compiling: programs.Compiling) -> dict:
     with (out / "compile.jsonl").open("a") as file:
         file.write(json.dumps(line) + "\n")
     return timing
+
+
+def _program_name(cfg: Config, key: tuple) -> str:
+    phase, length = key
+    if length is None:
+        return phase
+    count = programs.warmup_pieces(cfg.train.warmup)[0] if phase == "warmup" else 1
+    return f"{phase} ({count} x {length} steps)" if count > 1 else f"{phase} ({length} steps)"
 
 
 def _leave_out(bar: tqdm, seconds: float) -> None:

@@ -20,6 +20,7 @@ from typing import Any, Callable, NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from flax import struct
 
 from ctjax import buffer as replay
@@ -168,6 +169,19 @@ def _summarise(metrics: dict, state: TrainState) -> dict:
     summary["diverged"] = diverged(state)
     summary["step"] = state.step
     return summary
+
+
+def merged_warmup(summaries: list[dict]) -> dict:
+    """One summary for consecutive warm-up executions, from their fetched summaries (numpy,
+    each value [members]) in order: episodes summed, the train return their episode-weighted
+    mean (NaN without episodes), and the last piece's running counters. The summary a single
+    execution of the whole warm-up gives."""
+    episodes = np.sum([s["episodes"] for s in summaries], axis=0)
+    return_sum = np.sum([np.where(s["episodes"] > 0, s["train_return"] * s["episodes"], 0.0)
+                         for s in summaries], axis=0)
+    train_return = np.where(episodes > 0, return_sum / np.maximum(episodes, 1), np.nan)
+    return {**summaries[-1], "episodes": episodes,
+            "train_return": train_return.astype(summaries[-1]["train_return"].dtype)}
 
 
 def compile_members(fn: Callable, length: int | None = None,

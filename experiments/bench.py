@@ -110,7 +110,8 @@ def _built(cfg: config.Config, trainer: train.Trainer | None = None):
 
 
 def _program_keys(cfg: config.Config, chunk: int) -> set:
-    return {("init", None), ("warmup", cfg.train.warmup), ("learn", chunk), ("evaluate", None)}
+    return {("init", None), programs.program_key("warmup", cfg.train.warmup), ("learn", chunk),
+            ("evaluate", None)}
 
 
 def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None,
@@ -134,7 +135,9 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     if not overlap:
         compiling.wait_all()
     state, init_s = _timed(compiling.get(("init", None)), params)
-    (state, _), warmup_s = _timed(compiling.get(("warmup", cfg.train.warmup)), state, params)
+    warmup = compiling.get(programs.program_key("warmup", cfg.train.warmup))
+    (state, _), warmup_s = _timed(programs.warmed_up, warmup, state, params, cfg.train.warmup,
+                                  lambda: compiling.autotuning("learn"))
     learn = compiling.get(("learn", chunk))
     startup_s = time.perf_counter() - started  # until the first learning step can start
     (state, metrics), learn_s = _timed(learn, state, params)

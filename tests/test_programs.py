@@ -118,3 +118,33 @@ def test_on_a_gpu_only_the_evaluation_compiles_without_gemm_autotuning_unless_xl
     assert programs.compile_options("learn", "gpu", "") == {}
     assert programs.compile_options("evaluate", "gpu", "--xla_gpu_autotune_level=4") == {}
     assert programs.compile_options("evaluate", "cpu", "") == {}
+
+
+@pytest.mark.parametrize("steps, pieces", [(5000, (100, 50)), (100, (2, 50)), (50, (1, 50)),
+                                           (40, (1, 40)), (130, (1, 130)), (0, (1, 0))])
+def test_a_warmup_runs_in_pieces_of_fifty_steps_when_fifty_divides_it(steps, pieces):
+    assert programs.warmup_pieces(steps) == pieces
+    count, length = pieces
+    assert programs.program_key("warmup", steps) == ("warmup", length)
+    assert count * length == steps
+
+
+def test_a_learning_compile_autotunes_on_the_card_until_it_ends_on_a_gpu_only(lowered,
+                                                                            monkeypatch):
+    monkeypatch.setattr(programs.jax, "default_backend", lambda: "gpu")
+    compiling = programs.Compiling(None, KEYS, None, None, None, {})
+    assert compiling.autotuning("learn")
+    assert not compiling.autotuning("evaluate")  # level 0: nothing timed on the card
+    lowered["learn", 40].release.set()
+    compiling.get(("learn", 40))
+    assert not compiling.autotuning("learn")
+    monkeypatch.setenv("XLA_FLAGS", "--xla_gpu_autotune_level=0")
+    untuned = programs.Compiling(None, {("learn", 30)}, None, None, None, {})
+    monkeypatch.setattr(programs.jax, "default_backend", lambda: "cpu")
+    monkeypatch.delenv("XLA_FLAGS")
+    on_cpu = programs.Compiling(None, {("learn", 20)}, None, None, None, {})
+    assert not untuned.autotuning("learn") and not on_cpu.autotuning("learn")
+    for program in lowered.values():
+        program.release.set()
+    for each in (compiling, untuned, on_cpu):
+        each.wait_all()

@@ -7,10 +7,13 @@ import os
 import subprocess
 import sys
 
+import jax
 import numpy as np
 import pytest
 
-from ctjax import run
+from ctjax import config, programs, run
+from ctjax.members import expand, member_params
+from ctjax.train import compile_members, merged_warmup
 from tests.conftest import OLDER_FUSION_EMITTERS, toy_trainer
 
 
@@ -57,9 +60,48 @@ def test_sac_and_sac_ct_beat_the_random_policy_on_hopper(tmp_path):
     subprocess.run([sys.executable, "-m", "ctjax.train", *argv], env=env, check=True,
                    capture_output=True, timeout=600)
     train = _rows(tmp_path / "learn" / "train.csv")
+    assert sum(r["phase"] == "warmup" for r in train) == 2  # 20 pieces, one row per member
     random_return = sum(float(r["train_return"]) for r in train if r["phase"] == "warmup") / 2
     final = [r for r in _rows(tmp_path / "learn" / "eval.csv") if r["step"] == "4000"]
     assert {r["variant"] for r in final} == {"sac", "sac_ct"}
     for row in final:
         assert float(row["return_mean"]) > max(2.5 * random_return, random_return + 50), (
             row, random_return)
+
+
+def test_a_warmup_in_pieces_ends_where_one_execution_ends_whether_waited_for_or_not():
+    cfg = config.parse(["algo=sac_ct", "seeds=2", "steps=150", "train.warmup=100",
+                        "train.batch_size=8", "train.hidden_size=8", "eval.every=50",
+                        "eval.episodes=1", "out=unused"])
+    trainer = toy_trainer(cfg)
+    params = member_params(expand(cfg))
+    init = jax.jit(jax.vmap(trainer.init))
+    whole_state, whole = compile_members(trainer.warmup, 100)(init(params), params)
+    count, length = programs.warmup_pieces(100)
+    piece = compile_members(trainer.warmup, length)
+    state, summaries = programs.warmed_up(piece, init(params), params, 100)
+    asked = []  # the autotuning question, asked after each piece: yes, then no
+    waited_state, _ = programs.warmed_up(piece, init(params), params, 100,
+                                         lambda: asked.append(len(asked)) or len(asked) == 1)
+    pieces = jax.device_get(summaries)
+    assert (count, len(pieces)) == (2, 2) and all((p["episodes"] > 0).all() for p in pieces)
+    assert asked == [0, 1]
+    for ended in (state, waited_state):
+        jax.tree.map(lambda a, b: np.testing.assert_allclose(a, b, rtol=1e-6),
+                     jax.device_get(ended), jax.device_get(whole_state))
+    merged, whole = merged_warmup(pieces), jax.device_get(whole)
+    assert set(merged) == set(whole)
+    for key, value in whole.items():
+        np.testing.assert_allclose(merged[key], value, rtol=1e-6, err_msg=key)
+
+
+def test_merged_warmup_weights_returns_by_episodes_and_skips_pieces_without_episodes():
+    piece = lambda episodes, train_return, step: {
+        "episodes": np.array(episodes), "train_return": np.array(train_return, np.float32),
+        "nonfinite": np.array([0, step]), "diverged": np.array([False, False]),
+        "step": np.array([step, step])}
+    merged = merged_warmup([piece([2, 0], [10.0, np.nan], 50), piece([1, 0], [40.0, np.nan], 100),
+                            piece([0, 0], [np.nan, np.nan], 150)])
+    np.testing.assert_allclose(merged["train_return"], [20.0, np.nan])  # (2*10 + 40) / 3
+    assert list(merged["episodes"]) == [3, 0] and list(merged["step"]) == [150, 150]
+    assert list(merged["nonfinite"]) == [0, 150]
