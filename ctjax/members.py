@@ -1,21 +1,19 @@
-"""Members: the seeds x variants that one compiled program trains side by side (DESIGN §2).
+"""Members: the seeds x variants that one compiled program trains side by side.
 
-Variants are the Cartesian product of the ``sweep.*`` lists, in command order; each variant gets
-``seeds`` members with seeds ``seed, seed + 1, ...``. Everything that differs between members
-is an array leaf of :class:`MemberParams` and is vmapped.
+The variants are the config's (``Config.variants``, from ``sweep.*`` or ``variants=``); each
+variant gets ``seeds`` members with seeds ``seed, seed + 1, ...``. Everything that differs
+between members is an array leaf of :class:`MemberParams` and is vmapped.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import itertools
 from dataclasses import dataclass
 
 import jax
 import numpy as np
 from flax import struct
 
-from ctjax.config import ALGOS, CTConfig, Config
+from ctjax.config import ALGOS, CTConfig, Config, parse_variant, variant_ct
 from ctjax.transitions import MixingParams
 
 
@@ -36,15 +34,7 @@ class Member:
 
 def variants(cfg: Config) -> list[tuple[str, str, CTConfig]]:
     """``(label, algo, ct settings)`` per variant, e.g. ``sac_ct[ct.tolerance=0.05]``."""
-    keys = [key for key, _ in cfg.sweep]
-    out = []
-    for combo in itertools.product(*(values for _, values in cfg.sweep)):
-        chosen = dict(zip(keys, combo))
-        algo = chosen.pop("algo", cfg.algo)
-        ct = dataclasses.replace(cfg.ct, **{k.split(".")[1]: v for k, v in chosen.items()})
-        tags = " ".join(f"{k}={v}" for k, v in chosen.items())
-        out.append((f"{algo}[{tags}]" if tags else algo, algo, ct))
-    return out
+    return [(label, parse_variant(label)[0], variant_ct(cfg, label)) for label in cfg.variants]
 
 
 def uses_mixing(cfg: Config) -> bool:

@@ -12,7 +12,8 @@ A run directory holds (DESIGN §4):
 - ``summary.json``: final returns per member and per variant, timing and the device.
 
 ``resume=DIR`` continues from the newest complete checkpoint (``steps=`` may extend the run);
-``stop_after=N`` checkpoints at the first chunk end at or after N env steps and exits 0.
+``stop_after=N`` checkpoints at the first chunk end at or after N env steps and exits 0;
+``time_limit=S`` does the same at the first chunk end after S seconds.
 """
 
 from __future__ import annotations
@@ -32,24 +33,13 @@ from tqdm import tqdm
 from ctjax import checkpoint, programs
 from ctjax import config as configuration
 from ctjax import devices
-from ctjax.config import Config, ConfigError
+from ctjax.config import Config, ConfigError, schedule
 from ctjax.logs import EVAL_COLUMNS, TRAIN_COLUMNS, Table, log_segment
 from ctjax.members import expand
 from ctjax.train import diverged, make_trainer, merged_warmup
 
 RESUMABLE = ("steps", "devices")  # keys that resume= may change
 EVALUATE = ("evaluate", None)
-
-
-def schedule(cfg: Config) -> list[tuple[str, int, int]]:
-    """``(phase, env steps, step at its end)``: the warm-up, then chunks of ``eval.every``."""
-    segments = [("warmup", cfg.train.warmup, cfg.train.warmup)]
-    done = cfg.train.warmup
-    while done < cfg.steps:
-        length = min(cfg.eval.every, cfg.steps - done)
-        done += length
-        segments.append(("learn", length, done))
-    return segments
 
 
 def check_out_dir(out: str) -> None:
@@ -77,7 +67,7 @@ def resumed_config(run_dir: Path, overrides: list[str]) -> Config:
         key = override.partition("=")[0]
         if key not in RESUMABLE:
             raise ConfigError(f"{key} cannot change on resume; allowed: "
-                              f"{', '.join(RESUMABLE)}, stop_after")
+                              f"{', '.join(RESUMABLE)}, stop_after, time_limit")
     saved = json.loads(saved_path.read_text())
     args = [_as_override(k, v) for k, v in saved.items()] + [f"out={run_dir}"]
     cfg = configuration.parse(args + overrides)
@@ -105,9 +95,11 @@ def _programs(static: Config, members: int):
 
 
 def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
-        resume: bool = False) -> dict | None:
+        resume: bool = False, time_limit: float | None = None) -> dict | None:
     """Trains every member of ``cfg`` and writes the run directory; returns the summary, or
-    None when ``stop_after`` stopped the run early."""
+    None when ``stop_after`` (env steps) or ``time_limit`` (seconds of this call) stopped the
+    run early, at a checkpoint."""
+    began = time.monotonic()
     members = expand(cfg)
     trainer, sharding, compiled = _programs(program_config(cfg), len(members))
     params, like = programs.placed(trainer, members, sharding)
@@ -177,7 +169,9 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
             bar.write(f"ctjax: compiled in {compiling.compile_s:.1f} s, of which the run "
                       f"waited {compiling.waited_s:.1f} s")
         log_segment(bar, train_log, eval_log, who, phase, length, end, metrics)
-        stopping = stop_after is not None and stop_after <= end < cfg.steps
+        out_of_time = time_limit is not None and time.monotonic() - began >= time_limit
+        stopping = end < cfg.steps and (out_of_time or (stop_after is not None
+                                                        and stop_after <= end))
         saving = end == cfg.steps or stopping or end - last_saved >= cfg.checkpoint.every
         if saving:
             meta = {"step": end, "rows": {"eval": eval_log.rows, "train": train_log.rows},
@@ -188,7 +182,8 @@ def run(cfg: Config, progress: bool = True, stop_after: int | None = None,
             bar.close()
             if writes:
                 _log_compile(out, start, compiling)
-            print(f"ctjax: stopped at step {end} (stop_after={stop_after}); continue with: "
+            reason = f"time_limit={time_limit:g} s" if out_of_time else f"stop_after={stop_after}"
+            print(f"ctjax: stopped at step {end} ({reason}); continue with: "
                   f"python -m ctjax.train resume={out}")
             return None
     bar.close()
@@ -265,12 +260,30 @@ def _summary(cfg, members, out, health, timing) -> dict:
     }
 
 
+CONTROL = ("resume", "stop_after", "time_limit")  # how this call runs, not what it trains
+
+
 def _control(argv: list[str]) -> tuple[dict, list[str]]:
-    """Splits off the run-control arguments ``resume=`` and ``stop_after=``."""
+    """Splits off the run-control arguments ``resume=``, ``stop_after=`` and ``time_limit=``."""
     control = {a.partition("=")[0]: a.partition("=")[2] for a in argv
-               if a.partition("=")[0] in ("resume", "stop_after")}
-    rest = [a for a in argv if a.partition("=")[0] not in ("resume", "stop_after")]
+               if a.partition("=")[0] in CONTROL}
+    rest = [a for a in argv if a.partition("=")[0] not in CONTROL]
     return control, rest
+
+
+def _positive(control: dict, key: str, kind: type):
+    if key not in control:
+        return None
+    text = control[key]
+    try:
+        value = kind(text)
+    except ValueError:
+        value = 0
+    if value <= 0:
+        unit = "env steps" if kind is int else "seconds"
+        raise ConfigError(f"{key}={text!r} is not allowed; allowed: a positive "
+                          f"{'integer' if kind is int else 'number'} ({unit})")
+    return value
 
 
 def use_compilation_cache(directory: Path = Path.home() / ".cache" / "ctjax" / "xla") -> None:
@@ -286,19 +299,14 @@ def main(argv: list[str] | None = None) -> int:
     use_compilation_cache()
     control, rest = _control(argv)
     try:
-        stop_after = None
-        if "stop_after" in control:
-            text = control["stop_after"]
-            if not text.isdigit() or int(text) <= 0:
-                raise ConfigError(f"stop_after={text!r} is not allowed; allowed: a positive "
-                                  "integer (env steps)")
-            stop_after = int(text)
+        stop_after = _positive(control, "stop_after", int)
+        time_limit = _positive(control, "time_limit", float)
         if "resume" in control:
             cfg = resumed_config(Path(control["resume"]), rest)
         else:
             cfg = configuration.parse(rest)
             check_out_dir(cfg.out)
-        run(cfg, stop_after=stop_after, resume="resume" in control)
+        run(cfg, stop_after=stop_after, resume="resume" in control, time_limit=time_limit)
     except ConfigError as error:
         print(f"ctjax: error: {error}", file=sys.stderr)
         return 2

@@ -1,0 +1,100 @@
+"""The paper's study as data: which runs reproduce Table I and Figs 2-6, and where each stands.
+
+One run per (env, learner). A SAC run holds SAC, SAC+c.t. and the SAC+c.t. ablations as
+variants of one compiled program; a TD3 run holds TD3 and TD3+c.t. Every run uses the paper's
+Table II settings (ctjax's defaults) and its protocol: 200k env steps, 10 deterministic
+evaluation episodes every 5,000 steps, and a final window of evaluations at 196k-200k, since
+the paper evaluates every 1,000 steps and smooths with a window of 5.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+ENVS = ("cheetah", "walker", "hopper", "ant")
+LEARNERS = ("sac", "td3")
+BASE = {"sac": "sac", "td3": "td3"}
+# The main c.t. variant of each learner; the paper's Table I row "+c.t." (tolerance m = 0.1).
+MAIN = {"sac": "sac_ct", "td3": "td3_ct"}
+ABLATIONS = {  # figure: variants beside SAC and SAC+c.t. (m = 0.1)
+    "tolerance (Fig. 2)": ("sac_ct[ct.tolerance=0.05]", "sac_ct[ct.tolerance=0.15]"),
+    "pairs and ratio (Fig. 5)": ("sac_ct[ct.pairs=random]", "sac_ct[ct.ratio=uniform]"),
+    "fixed beta (Fig. 6)": tuple(f"sac_ct[ct.tune_beta=false ct.beta={b}]"
+                                 for b in (0.3, 0.5, 0.7)),
+}
+VARIANTS = {
+    "sac": ("sac", "sac_ct", *(label for labels in ABLATIONS.values() for label in labels)),
+    "td3": ("td3", "td3_ct"),
+}
+PROTOCOL = ("steps=200000", "eval.every=5000", "eval.episodes=10", "eval.final_window=5",
+            "eval.final_every=1000")
+
+
+@dataclass(frozen=True)
+class StudyRun:
+    name: str  # <env>-<learner>, also its directory in the study
+    env: str
+    learner: str
+    argv: tuple[str, ...]  # the training overrides, without out=
+
+
+def runs(envs=ENVS, learners=LEARNERS, seeds: int = 10, extra: tuple[str, ...] = ()):
+    """The study's runs in the order they are run: every env's SAC run, then the TD3 runs.
+    ``extra`` overrides come last (e.g. a shorter ``steps=`` for a smoke test)."""
+    out = []
+    for learner in learners:
+        for env in envs:
+            variants = ",".join(label.replace(" ", ",") for label in VARIANTS[learner])
+            argv = (f"env={env}", f"variants=[{variants}]", f"seeds={seeds}", *PROTOCOL, *extra)
+            out.append(StudyRun(f"{env}-{learner}", env, learner, argv))
+    return out
+
+
+def status(run_dir: Path) -> str:
+    """``done`` (summary.json written), ``stopped`` (a checkpoint to resume from) or
+    ``pending`` (nothing to keep: never started, or killed before its first checkpoint)."""
+    if (run_dir / "summary.json").is_file():
+        return "done"
+    checkpoints = run_dir / "checkpoints"
+    if checkpoints.is_dir() and any(p.name.isdigit() for p in checkpoints.iterdir()):
+        return "stopped"
+    return "pending"
+
+
+def progress(run_dir: Path) -> int:
+    """The env steps the run has logged (the last row of ``train.csv``), 0 before any."""
+    path = run_dir / "train.csv"
+    if not path.is_file():
+        return 0
+    with path.open("rb") as file:
+        file.seek(0, 2)
+        file.seek(max(0, file.tell() - 4096))
+        lines = file.read().decode(errors="replace").strip().splitlines()
+    last = lines[-1].split(",")[0] if lines else ""
+    return int(last) if last.isdigit() else 0
+
+
+def write_manifest(out: Path, study: str, planned: list[StudyRun]) -> None:
+    """Records the study's runs in ``out/manifest.json``; a study directory holds one study,
+    so a second call with other runs or settings is refused (``ValueError``)."""
+    manifest = {"study": study, "runs": [{"name": r.name, "argv": list(r.argv)} for r in planned]}
+    path = out / "manifest.json"
+    if path.is_file():
+        saved = json.loads(path.read_text())
+        if saved != manifest:
+            raise ValueError(f"out={str(out)!r} holds another study (manifest.json differs); "
+                             "allowed: the same arguments, or a new directory")
+        return
+    out.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(manifest, indent=2) + "\n")
+
+
+def read_manifest(out: Path) -> list[StudyRun]:
+    saved = json.loads((out / "manifest.json").read_text())
+    planned = []
+    for entry in saved["runs"]:
+        env, learner = entry["name"].rsplit("-", 1)
+        planned.append(StudyRun(entry["name"], env, learner, tuple(entry["argv"])))
+    return planned
