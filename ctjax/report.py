@@ -1,0 +1,294 @@
+"""The study's report, built from the runs' logs alone: Table I beside the paper's, the c.t.
+effect with its uncertainty, the ablations, and beta over training.
+
+A seed's score is the mean of its evaluations in the run's final window (``eval.final_window``
+evaluations ``eval.final_every`` steps apart, ending at the last step). Per variant the table
+gives the mean and std over seeds (the paper's format) and the interquartile mean (IQM) with a
+95% bootstrap CI. The c.t. effect is the difference of means, c.t. minus base, with a 95%
+bootstrap CI that resamples each variant's seeds apart (a stratified bootstrap), and the
+probability of improvement, P(a c.t. seed scores above a base seed), ties counting half. Every
+bootstrap uses ``scipy.stats.bootstrap`` with a fixed seed, so the report is the same bytes
+from the same logs.
+
+    python -m ctjax.reproduce report runs/paper            # writes runs/paper/report/
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+from ctjax import study
+
+CONFIDENCE = 0.95
+RESAMPLES = 10_000
+SEED = 0
+# Table I of the paper: mean and std over four runs at 200k steps (Gym v2 tasks).
+PAPER = {
+    ("cheetah", "td3"): (2509, 2152), ("cheetah", "td3_ct"): (3880, 3452),
+    ("cheetah", "sac"): (5512, 616), ("cheetah", "sac_ct"): (8218, 440),
+    ("walker", "td3"): (1681, 1365), ("walker", "td3_ct"): (2171, 1751),
+    ("walker", "sac"): (1415, 401), ("walker", "sac_ct"): (2688, 860),
+    ("hopper", "td3"): (725, 1248), ("hopper", "td3_ct"): (1817, 739),
+    ("hopper", "sac"): (1415, 692), ("hopper", "sac_ct"): (2821, 1179),
+    ("ant", "td3"): (738, 2165), ("ant", "td3_ct"): (1232, 685),
+    ("ant", "sac"): (1029, 322), ("ant", "sac_ct"): (2767, 731),
+}
+NAMES = {"td3": "TD3", "td3_ct": "TD3+c.t.", "sac": "SAC", "sac_ct": "SAC+c.t."}
+
+
+@dataclass(frozen=True)
+class RunLogs:
+    """One study run's logs: evaluations, training rows and its config."""
+
+    name: str
+    config: dict
+    evals: dict[str, dict[int, np.ndarray]]  # variant -> step -> returns [seeds]
+    train: dict[str, dict[str, dict[int, np.ndarray]]]  # variant -> column -> step -> [seeds]
+
+    @property
+    def final_window(self) -> list[int]:
+        steps, count = self.config["steps"], self.config["eval.final_window"]
+        return [steps - i * self.config["eval.final_every"] for i in range(count)][::-1]
+
+    def scores(self, variant: str) -> np.ndarray:
+        """Each seed's mean evaluation return over the final window."""
+        return np.mean([self.evals[variant][step] for step in self.final_window], axis=0)
+
+    @property
+    def finished(self) -> bool:
+        return all(step in steps for steps in self.evals.values() for step in self.final_window)
+
+
+def _by_step(rows: list[dict], column: str) -> dict[str, dict[int, np.ndarray]]:
+    grouped: dict[str, dict[int, list]] = {}
+    for row in rows:
+        value = float(row[column]) if row[column] != "" else np.nan
+        grouped.setdefault(row["variant"], {}).setdefault(int(row["step"]), []).append(
+            (int(row["seed"]), value))
+    return {variant: {step: np.array([v for _, v in sorted(pairs)])
+                      for step, pairs in steps.items()}
+            for variant, steps in grouped.items()}
+
+
+def load_run(run_dir: Path) -> RunLogs:
+    with (run_dir / "eval.csv").open(newline="") as file:
+        evals = _by_step(list(csv.DictReader(file)), "return_mean")
+    with (run_dir / "train.csv").open(newline="") as file:
+        learning = [row for row in csv.DictReader(file) if row["phase"] == "learn"]
+    train = {}
+    for column in ("beta", "distance"):
+        for variant, steps in _by_step(learning, column).items():
+            train.setdefault(variant, {})[column] = steps
+    config = json.loads((run_dir / "config.json").read_text())
+    return RunLogs(run_dir.name, config, evals, train)
+
+
+def load_study(directory: Path) -> dict[str, RunLogs]:
+    """Every finished run of the study under ``directory``, by name (``hopper-sac``)."""
+    found = {}
+    for env in study.ENVS:
+        for learner in study.LEARNERS:
+            run_dir = directory / f"{env}-{learner}"
+            if (run_dir / "eval.csv").is_file() and (run_dir / "config.json").is_file():
+                logs = load_run(run_dir)
+                if logs.finished:
+                    found[logs.name] = logs
+    return found
+
+
+def iqm(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    """The interquartile mean: the mean of the middle 50% (``scipy.stats.trim_mean``)."""
+    return stats.trim_mean(x, 0.25, axis=axis)
+
+
+def iqm_ci(x: np.ndarray) -> tuple[float, float]:
+    result = stats.bootstrap((x,), iqm, confidence_level=CONFIDENCE, n_resamples=RESAMPLES,
+                             method="percentile", random_state=SEED)
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+
+
+def mean_difference_ci(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """95% CI of ``mean(a) - mean(b)``, each sample resampled on its own."""
+    statistic = lambda x, y, axis=-1: np.mean(x, axis=axis) - np.mean(y, axis=axis)
+    result = stats.bootstrap((a, b), statistic, confidence_level=CONFIDENCE,
+                             n_resamples=RESAMPLES, method="percentile", random_state=SEED)
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+
+
+def probability_of_improvement(a: np.ndarray, b: np.ndarray) -> float:
+    """P(a seed of ``a`` scores above a seed of ``b``), ties counting half: the Mann-Whitney U
+    of ``a`` over the number of pairs."""
+    return float(stats.mannwhitneyu(a, b).statistic / (len(a) * len(b)))
+
+
+def verdict(low: float, high: float, paper_difference: float) -> str:
+    """``reproduced`` if the CI excludes 0 on the paper's side, ``reversed`` if on the other,
+    else ``not shown``."""
+    if low > 0 or high < 0:
+        return "reproduced" if (low > 0) == (paper_difference > 0) else "reversed"
+    return "not shown"
+
+
+@dataclass(frozen=True)
+class Effect:
+    env: str
+    learner: str
+    base: str
+    treated: str
+    difference: float
+    low: float
+    high: float
+    improvement: float
+    paper_difference: float
+
+    @property
+    def verdict(self) -> str:
+        return verdict(self.low, self.high, self.paper_difference)
+
+    @property
+    def paper_inside(self) -> bool:
+        return self.low <= self.paper_difference <= self.high
+
+
+def effect(logs: RunLogs, env: str, learner: str, treated: str, base: str) -> Effect:
+    a, b = logs.scores(treated), logs.scores(base)
+    low, high = mean_difference_ci(a, b)
+    main = study.MAIN[learner]
+    paper = PAPER[(env, main)][0] - PAPER[(env, study.BASE[learner])][0]
+    return Effect(env, learner, base, treated, float(a.mean() - b.mean()), low, high,
+                  probability_of_improvement(a, b), paper if treated == main else np.nan)
+
+
+def _cell(x: np.ndarray) -> str:
+    return f"{x.mean():.0f} ± {x.std(ddof=1):.0f}"
+
+
+def _iqm_cell(x: np.ndarray) -> str:
+    low, high = iqm_ci(x)
+    return f"{iqm(x):.0f} [{low:.0f}, {high:.0f}]"
+
+
+def table1(runs: dict[str, RunLogs]) -> str:
+    """Table I as Markdown: ours (mean ± std over seeds, and the IQM with its CI) beside the
+    paper's, then the c.t. effect per env and learner with its verdict."""
+    head = "| method | " + " | ".join(study.ENVS) + " |\n|---|" + "---|" * len(study.ENVS)
+    lines = ["### Final score: mean ± std over seeds (the paper's in brackets)", "", head]
+    iqm_lines = ["### Final score: IQM [95% bootstrap CI]", "", head]
+    seeds = sorted({len(logs.scores(v)) for logs in runs.values() for v in logs.evals})
+    for learner in ("td3", "sac"):
+        for algo in (study.BASE[learner], study.MAIN[learner]):
+            cells, iqm_cells = [], []
+            for env in study.ENVS:
+                logs = runs.get(f"{env}-{learner}")
+                mean, std = PAPER[(env, algo)]
+                if logs is None:
+                    cells.append(f"not run ({mean} ± {std})")
+                    iqm_cells.append("not run")
+                else:
+                    cells.append(f"{_cell(logs.scores(algo))} ({mean} ± {std})")
+                    iqm_cells.append(_iqm_cell(logs.scores(algo)))
+            lines.append(f"| {NAMES[algo]} | " + " | ".join(cells) + " |")
+            iqm_lines.append(f"| {NAMES[algo]} | " + " | ".join(iqm_cells) + " |")
+    effects = ["### The c.t. effect: c.t. minus base, difference of means", "",
+               "| env | learner | ours [95% CI] | P(c.t. > base) | paper | verdict | "
+               "paper's effect inside our CI |", "|---|---|---|---|---|---|---|"]
+    for learner in ("sac", "td3"):
+        for env in study.ENVS:
+            logs = runs.get(f"{env}-{learner}")
+            if logs is None:
+                paper = PAPER[(env, study.MAIN[learner])][0] - PAPER[(env, learner)][0]
+                effects.append(f"| {env} | {NAMES[learner]} | not run | | {paper:+d} | | |")
+                continue
+            e = effect(logs, env, learner, study.MAIN[learner], study.BASE[learner])
+            effects.append(f"| {env} | {NAMES[learner]} | {e.difference:+.0f} [{e.low:+.0f}, "
+                           f"{e.high:+.0f}] | {e.improvement:.2f} | {e.paper_difference:+.0f} "
+                           f"| {e.verdict} | {'yes' if e.paper_inside else 'no'} |")
+    seeds_text = ", ".join(str(s) for s in seeds) or "no"
+    note = (f"Seeds per variant: {seeds_text} (the paper: 4). A seed's score is the mean of its "
+            "evaluations in the final window; the verdict is *reproduced* where the CI "
+            "excludes 0 on the paper's side, *reversed* where it excludes 0 on the other, "
+            "*not shown* where it holds 0.")
+    return "\n".join(lines + [""] + iqm_lines + [""] + effects + ["", note]) + "\n"
+
+
+def ablations(runs: dict[str, RunLogs]) -> str:
+    """Each SAC variant's score and its difference from SAC+c.t. (m = 0.1), per env."""
+    out = ["### Ablations (SAC): mean ± std over seeds; difference from SAC+c.t. [95% CI]", "",
+           "| env | variant | score | IQM [95% CI] | minus SAC+c.t. [95% CI] | P(variant > "
+           "SAC+c.t.) |", "|---|---|---|---|---|---|"]
+    for env in study.ENVS:
+        logs = runs.get(f"{env}-sac")
+        if logs is None:
+            out.append(f"| {env} | not run | | | | |")
+            continue
+        for variant in study.VARIANTS["sac"]:
+            x = logs.scores(variant)
+            row = f"| {env} | {variant} | {_cell(x)} | {_iqm_cell(x)} |"
+            if variant == "sac_ct":
+                out.append(row + " | |")
+                continue
+            e = effect(logs, env, "sac", variant, "sac_ct")
+            out.append(row + f" {e.difference:+.0f} [{e.low:+.0f}, {e.high:+.0f}] | "
+                             f"{e.improvement:.2f} |")
+    return "\n".join(out) + "\n"
+
+
+TUNED = ("sac_ct", "sac_ct[ct.tolerance=0.05]", "sac_ct[ct.tolerance=0.15]",
+         "sac_ct[ct.pairs=random]", "td3_ct")
+
+
+def temperature(runs: dict[str, RunLogs]) -> str:
+    """Per env and tuned variant: the lowest beta any seed had, beta and the distance at the
+    end, and whether beta stayed at 1 throughout (the chunk means of ``train.csv``)."""
+    out = ["### beta and the distance (chunk means over training, all seeds)", "",
+           "| run | variant | lowest beta | beta at the end (mean) | distance at the end "
+           "(mean) | largest distance | beta at 1 throughout |", "|---|---|---|---|---|---|---|"]
+    for name, logs in runs.items():
+        for variant in TUNED:
+            if variant not in logs.train:
+                continue
+            beta, distance = logs.train[variant]["beta"], logs.train[variant]["distance"]
+            last = max(beta)
+            lowest = min(float(np.min(v)) for v in beta.values())
+            largest = max(float(np.max(v)) for v in distance.values())
+            out.append(f"| {name} | {variant} | {lowest:.3f} | {beta[last].mean():.3f} | "
+                       f"{distance[last].mean():.4f} | {largest:.4f} | "
+                       f"{'yes' if lowest >= 1.0 else 'no'} |")
+    return "\n".join(out) + "\n"
+
+
+def build(directory: Path, to: Path | None = None, figures: bool = True) -> Path:
+    """Writes ``table1.md`` (Table I, the effects, the ablations, beta) and, with
+    ``figures``, the curves of :mod:`ctjax.figures` into ``to`` (``directory/report``)."""
+    runs = load_study(directory)
+    to = to or directory / "report"
+    to.mkdir(parents=True, exist_ok=True)
+    ran = ", ".join(runs) or "none"
+    text = "\n".join([f"# The study's report\n\nGenerated by `python -m ctjax.reproduce report` "
+                      f"from the runs' logs. Finished runs: {ran}.\n", table1(runs),
+                      ablations(runs), temperature(runs)])
+    (to / "table1.md").write_text(text)
+    if figures:
+        from ctjax import figures as plots
+
+        plots.draw_all(runs, to)
+    return to
+
+
+def main(argv: list[str]) -> int:
+    directory = Path(argv[0])
+    to = next((Path(a.partition("=")[2]) for a in argv[1:] if a.startswith("to=")), None)
+    if not directory.is_dir():
+        from ctjax.config import ConfigError
+
+        raise ConfigError(f"report: {str(directory)!r} is not a directory; allowed: a study's "
+                          "out directory")
+    written = build(directory, to)
+    print(f"ctjax: report written to {written.absolute()}")
+    return 0
