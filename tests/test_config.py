@@ -1,6 +1,9 @@
 """Config resolution and member expansion (no compilation)."""
 
+import re
+
 import numpy as np
+import pytest
 
 from ctjax import config
 from ctjax.members import expand, member_params
@@ -36,7 +39,58 @@ def test_ablation_settings_become_member_flags():
     assert not params.mixing.tune_beta.any() and np.allclose(params.mixing.beta, 0.3)
 
 
-def test_flattened_config_lists_every_key_and_the_sweep():
+def test_flattened_config_lists_every_key_and_the_swept_variants():
     flat = config.flatten(config.parse(["sweep.ct.beta=[0.3,0.7]", "out=x"]))
-    assert flat["sweep.ct.beta"] == [0.3, 0.7] and flat["train.batch_size"] == 256
+    assert flat["variants"] == ["sac_ct[ct.beta=0.3]", "sac_ct[ct.beta=0.7]"]
+    assert flat["train.batch_size"] == 256
     assert set(config.LEAVES) <= set(flat)
+
+
+def test_listed_variants_keep_their_order_and_settings():
+    cfg = config.parse(["variants=[sac,sac_ct[ct.tune_beta=false,ct.beta=0.3],"
+                        "sac_ct[ct.pairs=random]]", "seeds=2", "out=x"])
+    assert cfg.variants == ("sac", "sac_ct[ct.tune_beta=false ct.beta=0.3]",
+                            "sac_ct[ct.pairs=random]")
+    params = member_params(expand(cfg))
+    np.testing.assert_array_equal(params.mixing.enabled, [False] * 2 + [True] * 4)
+    np.testing.assert_array_equal(params.mixing.tune_beta, [True] * 2 + [False] * 2 + [True] * 2)
+    np.testing.assert_allclose(params.mixing.beta, [1.0] * 2 + [0.3] * 2 + [1.0] * 2)
+    np.testing.assert_array_equal(params.mixing.random_pairs, [False] * 4 + [True] * 2)
+
+
+def test_variants_survive_the_saved_config():
+    from ctjax.run import _as_override
+
+    cfg = config.parse(["variants=[td3,td3_ct[ct.ratio=uniform ct.tolerance=0.2]]", "out=x"])
+    again = config.parse([_as_override(k, v) for k, v in config.flatten(cfg).items()])
+    assert again == cfg
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["variants=[sac,sac]"], "lists sac twice"),
+    (["variants=[sac,sac_ct]", "sweep.ct.beta=[0.3,0.5]"], "cannot be combined"),
+    (["variants=[sac_ct[ct.lr=1]]"], "'ct.lr=1' is not allowed"),
+    (["variants=[sac,td3]"], "mix learners"),
+    (["variants=[sac_ct[ct.beta=2]]"], "ct.beta=2.0 must be in (0, 1]"),
+    (["eval.final_window=50", "steps=10000"], "reaches back into the warm-up"),
+    (["algo=td3", "eval.final_window=2", "eval.final_every=999"], "not a multiple of td3.policy_delay=2"),
+])
+def test_bad_variants_and_windows_are_refused(argv, message):
+    with pytest.raises(config.ConfigError, match=re.escape(message)):
+        config.parse([*argv, "out=x"])
+
+
+@pytest.mark.parametrize("warmup, steps, every, window, expected", [
+    (5000, 20000, 5000, 1, [10000, 15000, 20000]),
+    (256, 12000, 5000, 3, [5000, 10000, 11000, 11500, 12000]),
+    (1000, 3000, 5000, 1, [3000]),
+])
+def test_evaluations_fall_on_multiples_of_every_from_step_zero_and_close_with_the_window(
+        warmup, steps, every, window, expected):
+    cfg = config.parse([f"train.warmup={warmup}", f"steps={steps}", f"eval.every={every}",
+                        f"eval.final_window={window}", "eval.final_every=500", "out=x"])
+    assert config.evaluation_steps(cfg) == expected
+    segments = config.schedule(cfg)
+    assert segments[0] == ("warmup", warmup, warmup)
+    assert [end for _, _, end in segments[1:]] == expected
+    assert sum(length for _, length, _ in segments) == steps

@@ -1,0 +1,116 @@
+"""The paper's study: its runs, their states on disk, the manifest, and the report's statistics
+checked against small numpy references."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ctjax import config, report, reproduce, study
+
+RESULTS = Path(__file__).resolve().parents[1] / "experiments" / "results" / "paper"
+
+
+def test_the_study_holds_nine_sac_and_two_td3_variants_per_env():
+    planned = study.runs(seeds=10)
+    assert [r.name for r in planned] == [f"{e}-{l}" for l in ("sac", "td3") for e in study.ENVS]
+    sac = config.parse([*planned[0].argv, "out=x"])
+    td3 = config.parse([*planned[-1].argv, "out=x"])
+    assert len(sac.variants) == 9 and sac.variants[:2] == ("sac", "sac_ct")
+    assert "sac_ct[ct.tune_beta=false ct.beta=0.3]" in sac.variants
+    assert td3.variants == ("td3", "td3_ct") and td3.learner == "td3"
+    assert (sac.steps, sac.eval.every, sac.eval.episodes, sac.seeds) == (200_000, 5000, 10, 10)
+    assert config.evaluation_steps(sac)[-6:] == [195_000, 196_000, 197_000, 198_000, 199_000,
+                                                 200_000]
+
+
+def test_a_run_is_pending_until_its_first_checkpoint_and_done_once_summarised(tmp_path):
+    run_dir = tmp_path / "hopper-sac"
+    assert study.status(run_dir) == "pending"
+    (run_dir / "checkpoints" / "tmp-123").mkdir(parents=True)  # an unfinished write
+    assert study.status(run_dir) == "pending"
+    (run_dir / "checkpoints" / "50000").mkdir()
+    assert study.status(run_dir) == "stopped"
+    (run_dir / "train.csv").write_text("step,member\n5000,0\n10000,0\n")
+    assert study.progress(run_dir) == 10000
+    (run_dir / "summary.json").write_text("{}")
+    assert study.status(run_dir) == "done"
+
+
+def test_a_study_directory_refuses_another_study(tmp_path):
+    study.write_manifest(tmp_path, "table1", study.runs(("hopper",), ("sac",), 10))
+    study.write_manifest(tmp_path, "table1", study.runs(("hopper",), ("sac",), 10))  # same: ok
+    assert [r.name for r in study.read_manifest(tmp_path)] == ["hopper-sac"]
+    with pytest.raises(ValueError, match="another study"):
+        study.write_manifest(tmp_path, "table1", study.runs(("hopper",), ("sac",), 4))
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["table1", "seeds=10"], "out= is required"),
+    (["table1", "out=x", "envs=hopper,pong"], "envs='hopper,pong' is not allowed"),
+    (["table1", "out=x", "seeds=0"], "seeds='0' is not allowed"),
+    (["table1", "out=x", "steps=many"], "steps='many'"),
+    (["tables"], "usage: python -m ctjax.reproduce"),
+])
+def test_bad_study_input_is_one_line_and_writes_nothing(argv, message, tmp_path, capsys,
+                                                       monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert reproduce.main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+    assert not any(tmp_path.iterdir())
+
+
+def test_one_worker_per_visible_gpu_and_one_without_gpus():
+    assert reproduce.gpu_slots(None, {"CUDA_VISIBLE_DEVICES": "2,3"}) == ["2", "3"]
+    assert reproduce.gpu_slots(1, {"CUDA_VISIBLE_DEVICES": "2,3"}) == [None]
+    assert reproduce.gpu_slots(None, {"CUDA_VISIBLE_DEVICES": ""}) == [None]
+
+
+def test_iqm_is_the_mean_of_the_middle_half():
+    x = np.array([9.0, 1.0, 5.0, 3.0, 100.0, 7.0, -50.0, 4.0])
+    middle = np.sort(x)[2:6]
+    assert report.iqm(x) == pytest.approx(middle.mean())
+
+
+def test_probability_of_improvement_counts_pairs_with_ties_as_half():
+    a, b = np.array([1.0, 2.0, 3.0, 3.0]), np.array([0.0, 3.0, 5.0])
+    pairs = [(x > y) + 0.5 * (x == y) for x in a for y in b]
+    assert report.probability_of_improvement(a, b) == pytest.approx(np.mean(pairs))
+
+
+def test_difference_ci_matches_a_numpy_percentile_bootstrap():
+    rng = np.random.default_rng(1)
+    a, b = rng.normal(10.0, 3.0, 10), rng.normal(8.0, 3.0, 10)
+    draws = [rng.choice(a, a.size).mean() - rng.choice(b, b.size).mean() for _ in range(20000)]
+    low, high = np.percentile(draws, [2.5, 97.5])
+    got = report.mean_difference_ci(a, b)
+    assert got[0] == pytest.approx(low, abs=0.15) and got[1] == pytest.approx(high, abs=0.15)
+    assert got[0] < a.mean() - b.mean() < got[1]
+
+
+@pytest.mark.parametrize("low, high, paper, expected", [
+    (10, 50, 100, "reproduced"), (-50, -10, 100, "reversed"), (-10, 50, 100, "not shown")])
+def test_verdicts_follow_the_sign_of_the_ci(low, high, paper, expected):
+    assert report.verdict(low, high, paper) == expected
+
+
+def test_scores_average_each_seed_over_the_final_window(tmp_path):
+    run_dir = tmp_path / "hopper-sac"
+    run_dir.mkdir()
+    cfg = {"steps": 30, "eval.final_window": 2, "eval.final_every": 10}
+    (run_dir / "config.json").write_text(json.dumps(cfg))
+    rows = ["step,member,seed,variant,return_mean,return_std"]
+    for step, returns in ((10, (0, 0)), (20, (1, 2)), (30, (3, 6))):
+        rows += [f"{step},{m},{m},sac,{r},0" for m, r in enumerate(returns)]
+    (run_dir / "eval.csv").write_text("\n".join(rows) + "\n")
+    (run_dir / "train.csv").write_text("step,member,seed,variant,phase,beta,distance\n")
+    logs = report.load_run(run_dir)
+    assert logs.final_window == [20, 30] and logs.finished
+    np.testing.assert_allclose(logs.scores("sac"), [2.0, 4.0])
+
+
+def test_the_report_rebuilds_the_committed_table_byte_for_byte(tmp_path):
+    written = report.build(RESULTS, tmp_path, figures=False)
+    assert (written / "table1.md").read_bytes() == (RESULTS / "report" / "table1.md").read_bytes()
