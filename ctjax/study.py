@@ -98,3 +98,8 @@ def read_manifest(out: Path) -> list[StudyRun]:
         env, learner = entry["name"].rsplit("-", 1)
         planned.append(StudyRun(entry["name"], env, learner, tuple(entry["argv"])))
     return planned
+
+# A few seconds of learning per run, for smoke tests on any device (a CPU included).
+SMOKE = ("steps=120", "train.warmup=40", "eval.every=40", "eval.final_window=2",
+         "eval.final_every=20", "train.batch_size=16", "train.hidden_size=16", "eval.episodes=2",
+         "physics.episode_length=20")

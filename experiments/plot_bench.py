@@ -1,11 +1,10 @@
 """Member-steps/s against the member count, one line per env, algo, card and commit over the
-``throughput-*.json`` and ``change9-check-*.json`` files of a results directory (learning
-only; the mean where several rows have one member count), the rows that timed a full-length
-evaluation as squares (learning with a 10-episode, 1000-step evaluation every 5000 steps), and
-Brax's SAC as a cross when ``brax-sac-*.json`` is there. Writes
-``throughput.png`` into the directory.
+``throughput-*.json`` files of a results directory (``bench.py throughput``; learning only, the
+mean where several rows have one member count), the rows that timed a full-length evaluation
+as squares (learning with a 10-episode, 1000-step evaluation every 5000 steps), and Brax's SAC
+as a cross when ``brax-sac-*.json`` is there. Writes ``throughput.png`` into the directory.
 
-    python experiments/plot_bench.py experiments/results/bench [--out FILE]
+    python experiments/plot_bench.py experiments/results/throughput [--out FILE]
 """
 
 from __future__ import annotations
@@ -28,8 +27,7 @@ def main() -> None:
 
     figure, axes = plt.subplots(figsize=(10, 4.4))
     curves, cards = {}, set()
-    paths = [*args.results.glob("throughput-*.json"), *args.results.glob("change9-check-*.json")]
-    for path in sorted(paths):
+    for path in sorted(args.results.glob("throughput-*.json")):
         data = json.loads(path.read_text())
         cards.add(f'{data["card"]}, commit {data["commit"]}, {data["date"][:10]}')
         for row in data["rows"]:
@@ -55,7 +53,6 @@ def main() -> None:
         row, card = data["rows"][-1], data["card"].replace("NVIDIA ", "")
         axes.plot([1], [row["env_steps_per_s"]], "kx", markersize=9,
                   label=f'Brax SAC, {row["env"]}, num_envs=1, {card}')
-    axes.axhline(10_000, color="grey", linestyle=":", linewidth=1, label="target 10,000")
     axes.set_xscale("log", base=2)
     axes.set_yscale("log")
     axes.set_xlabel("members in one program")
@@ -65,7 +62,7 @@ def main() -> None:
     axes.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1))
     figure.tight_layout()
     out = args.out or args.results / "throughput.png"
-    figure.savefig(out, dpi=130)
+    figure.savefig(out, dpi=130, metadata={"Software": None})
     print(f"wrote {out}")
 
 

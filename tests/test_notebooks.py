@@ -1,0 +1,28 @@
+"""The notebooks run top to bottom: on the committed logs (``load``) and on a tiny study run
+here (``smoke``), through nbclient."""
+
+import os
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
+
+
+@pytest.mark.parametrize("mode", ["load", "smoke"])
+@pytest.mark.parametrize("name", ["table1.ipynb", "ablations.ipynb"])
+def test_notebook_runs_and_shows_the_table_and_figures(name, mode, monkeypatch):
+    monkeypatch.setenv("CTJAX_NOTEBOOK_MODE", mode)
+    notebook = nbformat.read(NOTEBOOKS / name, as_version=4)
+    NotebookClient(notebook, timeout=600, kernel_name="python3",
+                   resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+    outputs = [o for cell in notebook.cells if cell.cell_type == "code" for o in cell.outputs]
+    assert not [o for o in outputs if o.output_type == "error"]
+    shown = [o for o in outputs if o.output_type == "display_data"]
+    assert any("image/png" in o.data for o in shown)
+    tables = [o.data["text/markdown"] for o in shown if "text/markdown" in o.data]
+    assert tables and all("hopper" in table for table in tables)
+    if mode == "smoke":
+        assert any("hopper-" in o.get("data", {}).get("text/plain", "") for o in outputs)
