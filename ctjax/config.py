@@ -1,6 +1,7 @@
 """Typed run configuration: parsed from ``key=value`` overrides, validated and resolved once.
 
-A run is described by one frozen :class:`Config`. :func:`parse` turns command-line overrides
+A run is described by one frozen :class:`Config`: its ``program`` (what shapes the compiled
+programs) and its ``run`` (what only the run uses). :func:`parse` turns command-line overrides
 (``env=ant algo=sac_ct ct.tolerance=0.05 seeds=8 sweep.ct.tolerance=[0.05,0.1]``) into it, and
 every problem is raised as :class:`ConfigError`, whose one-line message names the key, the bad
 value and what is allowed. Nothing is mutated after :func:`parse` returns.
@@ -8,16 +9,19 @@ value and what is allowed. Nothing is mutated after :func:`parse` returns.
 The members' variants are resolved here too: ``sweep.KEY=[...]`` lists make their Cartesian
 product, and ``variants=[...]`` lists them one by one, each written as its label, e.g.
 ``variants=[sac,sac_ct,sac_ct[ct.tolerance=0.05],sac_ct[ct.tune_beta=false,ct.beta=0.3]]``.
-Either way ``Config.variants`` holds the labels, ``algo[key=value ...]``.
+Either way ``Program.variants`` holds the labels, ``algo[key=value ...]``.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import itertools
+import json
 import time
 import typing
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from ctjax.solver import SOLVER_DEFAULTS
 
@@ -37,86 +41,130 @@ class ConfigError(ValueError):
     """Bad user input; the message is a single line meant for the terminal."""
 
 
+def option(default, help: str):
+    """A config field with its ``--help`` text."""
+    if isinstance(default, type):
+        return field(default_factory=default, metadata={"help": help})
+    return field(default=default, metadata={"help": help})
+
+
 @dataclass(frozen=True)
 class PhysicsConfig:
-    iterations: int | None = None  # none: the env's measured default (solver.SOLVER_DEFAULTS)
-    ls_iterations: int | None = None
-    episode_length: int = 1000
+    iterations: int | None = option(None, "MJX solver iterations; none: the env's default "
+                                    "(ctjax/solver.py)")
+    ls_iterations: int | None = option(None, "MJX line-search iterations; none: the env's "
+                                       "default")
+    episode_length: int = option(1000, "time limit in env steps (a truncation)")
 
 
 @dataclass(frozen=True)
 class TrainConfig:
-    batch_size: int = 256
-    buffer_size: int = 1_000_000
-    warmup: int = 5000  # uniformly random actions before the first update
-    gamma: float = 0.99
-    tau: float = 0.005
-    hidden_size: int = 256
-    hidden_layers: int = 2
+    batch_size: int = option(256, "transitions per gradient step")
+    buffer_size: int = option(1_000_000, "replay capacity; the buffer holds min(this, steps)")
+    warmup: int = option(5000, "env steps of uniformly random actions before the first update")
+    gamma: float = option(0.99, "discount")
+    tau: float = option(0.005, "polyak step of the target networks, every critic step")
+    hidden_size: int = option(256, "units per hidden layer of every MLP")
+    hidden_layers: int = option(2, "hidden layers of every MLP")
 
 
 @dataclass(frozen=True)
 class SACConfig:
-    lr: float = 3e-4
-    init_alpha: float = 1.0
+    lr: float = option(3e-4, "Adam learning rate of actor, critics and alpha")
+    init_alpha: float = option(1.0, "initial entropy temperature (tuned toward -|A|)")
 
 
 @dataclass(frozen=True)
 class TD3Config:
-    lr: float = 1e-3
-    policy_delay: int = 2
-    target_noise: float = 0.2
-    noise_clip: float = 0.5
-    explore_noise: float = 0.1
+    lr: float = option(1e-3, "Adam learning rate of actor and critics")
+    policy_delay: int = option(2, "critic steps per actor step")
+    target_noise: float = option(0.2, "std of the target policy's smoothing noise")
+    noise_clip: float = option(0.5, "clip of that noise")
+    explore_noise: float = option(0.1, "std of the exploration noise")
 
 
 @dataclass(frozen=True)
 class CTConfig:
-    tolerance: float = 0.1
-    beta: float = 1.0  # initial beta when tuned, the value itself when tune_beta=false
-    tune_beta: bool = True
-    beta_min: float = 1e-3
-    beta_lr: float = 3e-4
-    disc_lr: float = 3e-4
-    pairs: str = "consecutive"
-    ratio: str = "beta"
+    tolerance: float = option(0.1, "m of Eq. 5")
+    beta: float = option(1.0, "initial beta when tuned, the fixed beta with tune_beta=false")
+    tune_beta: bool = option(True, "tune beta by Eqs. 4-5")
+    beta_min: float = option(1e-3, "beta is clipped to [beta_min, 1]")
+    beta_lr: float = option(3e-4, "Adam learning rate of log beta")
+    disc_lr: float = option(3e-4, "Adam learning rate of the discriminator (Eq. 2)")
+    pairs: str = option("consecutive", "random: the paper's (R) ablation")
+    ratio: str = option("beta", "uniform: the paper's (U) ablation, eps ~ U[0, 1]")
 
 
 @dataclass(frozen=True)
 class EvalConfig:
-    every: int = 5000  # at every multiple of it, counted from step 0, after the warm-up
-    episodes: int = 10
-    final_window: int = 1  # the run ends with this many evaluations ...
-    final_every: int = 1000  # ... this many steps apart (the paper's score window: 5, 1000)
+    every: int = option(5000, "evaluate at every multiple of this, counted from step 0, "
+                        "after the warm-up")
+    episodes: int = option(10, "deterministic episodes per evaluation")
+    final_window: int = option(1, "the run ends with this many evaluations (the paper's "
+                               "score: 5) ...")
+    final_every: int = option(1000, "... this many steps apart")
 
 
 @dataclass(frozen=True)
 class CheckpointConfig:
-    every: int = 50_000  # env steps between checkpoints (taken at the next chunk end)
-    keep: int = 2
+    every: int = option(50_000, "env steps between checkpoints (at the next chunk end)")
+    every_s: float = option(600.0, "and seconds between checkpoints")
+    keep: int = option(2, "checkpoints kept")
 
 
 @dataclass(frozen=True)
-class Config:
-    env: str = "hopper"
-    algo: str = "sac_ct"
-    seed: int = 0
-    seeds: int = 1
-    steps: int = 200_000
-    devices: int = 0  # devices the members are sharded over; 0: all (ctjax.devices)
-    out: str | None = None  # none: runs/<env>-<algo>-<time>, resolved by parse()
-    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
-    train: TrainConfig = field(default_factory=TrainConfig)
-    sac: SACConfig = field(default_factory=SACConfig)
-    td3: TD3Config = field(default_factory=TD3Config)
-    ct: CTConfig = field(default_factory=CTConfig)
-    eval: EvalConfig = field(default_factory=EvalConfig)
-    checkpoint: CheckpointConfig = field(default_factory=CheckpointConfig)
+class Program:
+    """What the compiled programs depend on: a run with the same Program reuses them."""
+
+    env: str = option("hopper", "hopper, walker (walker2d), ant, cheetah (halfcheetah)")
+    algo: str = option("sac_ct", "sac, sac_ct, td3, td3_ct")
+    seeds: int = option(1, "members per variant")
+    steps: int = option(200_000, "env steps per member, warm-up included")
+    devices: int = option(0, "devices the members are sharded over; 0: all")
+    physics: PhysicsConfig = option(PhysicsConfig, "")
+    train: TrainConfig = option(TrainConfig, "")
+    sac: SACConfig = option(SACConfig, "")
+    td3: TD3Config = option(TD3Config, "")
+    ct: CTConfig = option(CTConfig, "")
+    eval: EvalConfig = option(EvalConfig, "")
     variants: tuple[str, ...] = ()  # labels, resolved by parse() from sweep.* or variants=
 
     @property
     def learner(self) -> str:
         return ALGOS[self.algo][0]
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """What only the run uses: where it writes, its seeds, when it checkpoints and stops."""
+
+    seed: int = option(0, "members of a variant use seeds seed, seed+1, ...")
+    out: str | None = option(None, "run directory (new or empty); none: "
+                             "runs/<env>-<algo>-<time>")
+    checkpoint: CheckpointConfig = option(CheckpointConfig, "")
+    resume: str | None = option(None, "a run directory to continue from its newest checkpoint")
+    stop_after: int | None = option(None, "checkpoint and stop at the first chunk end at or "
+                                    "after this many env steps")
+    time_limit: float | None = option(None, "checkpoint and stop at the first chunk end after "
+                                      "this many seconds")
+
+
+@dataclass(frozen=True)
+class Config:
+    """A resolved run: ``program`` (what is compiled) and ``run`` (what only the run uses).
+    Command-line keys name the fields of either without a prefix: ``env=ant``, ``seed=3``,
+    ``ct.tolerance=0.05``, ``checkpoint.every=10000``."""
+
+    program: Program = field(default_factory=Program)
+    run: RunSettings = field(default_factory=RunSettings)
+
+    @classmethod
+    def parse(cls, argv: list[str]) -> "Config":
+        """Builds a validated, resolved Config from ``key=value`` strings."""
+        return parse(argv)
+
+
+INVOCATION = ("resume", "stop_after", "time_limit")  # how one call runs; not saved
 
 
 def _leaf_types(cls, prefix="") -> dict[str, type]:
@@ -131,7 +179,9 @@ def _leaf_types(cls, prefix="") -> dict[str, type]:
     return out
 
 
-LEAVES = _leaf_types(Config)
+PROGRAM_LEAVES = _leaf_types(Program)
+RUN_LEAVES = _leaf_types(RunSettings)
+LEAVES = {**PROGRAM_LEAVES, **RUN_LEAVES}
 
 
 def _base_type(hint) -> tuple[type, bool]:
@@ -235,7 +285,7 @@ def _resolve_variants(values: dict, sweep: dict, listed: list[str] | None) -> tu
     labels = []
     for combo in itertools.product(*sweep.values()):
         chosen = dict(zip(sweep, combo))
-        algo = chosen.pop("algo", values.get("algo", Config.algo))
+        algo = chosen.pop("algo", values.get("algo", Program.algo))
         labels.append(variant_label(algo, chosen))
     return tuple(labels)
 
@@ -252,8 +302,17 @@ def _build(cls, values: dict, prefix=""):
     return cls(**kwargs)
 
 
+RESUMABLE = ("steps", "devices", *INVOCATION)  # keys that resume= may give
+
+
 def parse(argv: list[str]) -> Config:
-    """Builds a validated, resolved Config from ``key=value`` strings."""
+    """Builds a validated, resolved Config from ``key=value`` strings. With ``resume=DIR`` the
+    run's saved ``config.json`` is the base and only ``RESUMABLE`` keys may be given."""
+    resume = [arg.partition("=")[2] for arg in argv if arg.partition("=")[0] == "resume"]
+    return _resumed(Path(resume[-1]), argv) if resume else _parse(argv)
+
+
+def _parse(argv: list[str]) -> Config:
     values, sweep, listed = {}, {}, None
     for arg in argv:
         key, sep, text = arg.partition("=")
@@ -271,8 +330,7 @@ def parse(argv: list[str]) -> Config:
         elif key in LEAVES:
             values[key] = parse_value(key, text)
         else:
-            raise ConfigError(f"unknown key {key!r}; allowed: {', '.join(sorted(LEAVES))}, "
-                              "sweep.<key>, variants")
+            raise ConfigError(unknown_key_message(key))
     variants = _resolve_variants(values, sweep, listed)
     values["algo"] = parse_variant(variants[0])[0]
     values["env"] = ENV_ALIASES[values.get("env", "hopper")]
@@ -284,9 +342,50 @@ def parse(argv: list[str]) -> Config:
         values["physics.iterations"] = default_iterations
     if values.get("physics.ls_iterations") is None:
         values["physics.ls_iterations"] = default_ls
-    config = dataclasses.replace(_build(Config, values), variants=variants)
+    program = dataclasses.replace(_build(Program, values), variants=variants)
+    config = Config(program=program, run=_build(RunSettings, values))
     validate(config)
     return config
+
+
+def as_override(key: str, value) -> str:
+    """The ``key=value`` argument that gives ``value`` (as saved in ``config.json``)."""
+    if value is None:
+        return f"{key}=none"
+    if isinstance(value, list):
+        return f"{key}=[{','.join(str(v) for v in value)}]"
+    return f"{key}={_format(value)}"
+
+
+def _resumed(run_dir: Path, argv: list[str]) -> Config:
+    saved_path = run_dir / "config.json"
+    if not saved_path.is_file():
+        raise ConfigError(f"resume={str(run_dir)!r} has no config.json; allowed: a ctjax run "
+                          "directory")
+    for arg in argv:
+        key = arg.partition("=")[0]
+        if key not in RESUMABLE:
+            raise ConfigError(f"{key} cannot change on resume; allowed: {', '.join(RESUMABLE)}")
+    saved = json.loads(saved_path.read_text())
+    args = [as_override(k, v) for k, v in saved.items() if k != "out"] + [f"out={run_dir}"]
+    cfg = _parse(args + argv)
+    if cfg.program.steps < saved["steps"]:
+        raise ConfigError(f"steps={cfg.program.steps} is below the run's steps="
+                          f"{saved['steps']}; allowed: the same or more")
+    if cfg.program.steps > saved["steps"]:  # the buffer keeps the capacity it was made with
+        capacity = min(saved["train.buffer_size"], saved["steps"])
+        cfg = _parse(args + argv + [f"train.buffer_size={capacity}"])
+    return cfg
+
+
+def unknown_key_message(key: str) -> str:
+    """Names the nearest keys first (``lr`` -> ``sac.lr, td3.lr``), then where the rest are."""
+    names = [*LEAVES, "variants"]
+    tail = key.rsplit(".", 1)[-1]
+    near = [k for k in names if k.rsplit(".", 1)[-1] == tail]
+    near += [k for k in difflib.get_close_matches(key, names, n=3, cutoff=0.6) if k not in near]
+    hint = f"did you mean {', '.join(near)}? " if near else ""
+    return (f"unknown key {key!r}; {hint}python -m ctjax.train --help lists every key")
 
 
 def _require(ok: bool, message: str):
@@ -294,8 +393,12 @@ def _require(ok: bool, message: str):
         raise ConfigError(message)
 
 
-def validate(cfg: Config) -> None:
+def validate(config: Config) -> None:
     """Raises ConfigError for the first setting that cannot make a run."""
+    cfg, run = config.program, config.run
+    for key in ("stop_after", "time_limit"):
+        value = getattr(run, key)
+        _require(value is None or value > 0, f"{key}={value} must be positive (or none)")
     positive = {"steps": cfg.steps, "seeds": cfg.seeds, "train.batch_size": cfg.train.batch_size,
                 "train.buffer_size": cfg.train.buffer_size, "eval.every": cfg.eval.every,
                 "eval.episodes": cfg.eval.episodes, "train.hidden_size": cfg.train.hidden_size,
@@ -303,14 +406,15 @@ def validate(cfg: Config) -> None:
                 "physics.episode_length": cfg.physics.episode_length,
                 "td3.policy_delay": cfg.td3.policy_delay, "sac.lr": cfg.sac.lr,
                 "td3.lr": cfg.td3.lr, "ct.beta_lr": cfg.ct.beta_lr, "ct.disc_lr": cfg.ct.disc_lr,
-                "sac.init_alpha": cfg.sac.init_alpha, "checkpoint.every": cfg.checkpoint.every,
-                "checkpoint.keep": cfg.checkpoint.keep}
+                "sac.init_alpha": cfg.sac.init_alpha, "checkpoint.every": run.checkpoint.every,
+                "checkpoint.every_s": run.checkpoint.every_s,
+                "checkpoint.keep": run.checkpoint.keep}
     for key, value in positive.items():
         _require(value > 0, f"{key}={value} must be positive")
     for key in ("physics.iterations", "physics.ls_iterations"):
         value = getattr(cfg.physics, key.split(".")[1])
         _require(value is None or value >= 1, f"{key}={value} must be at least 1 (or none)")
-    _require(cfg.seed >= 0, f"seed={cfg.seed} must be non-negative")
+    _require(run.seed >= 0, f"seed={run.seed} must be non-negative")
     _require(cfg.devices >= 0, f"devices={cfg.devices} must be non-negative (0: all)")
     _require(0 <= cfg.train.gamma < 1, f"train.gamma={cfg.train.gamma} must be in [0, 1)")
     _require(0 < cfg.train.tau <= 1, f"train.tau={cfg.train.tau} must be in (0, 1]")
@@ -348,13 +452,13 @@ def validate(cfg: Config) -> None:
                      "and eval.final_every that keep segments multiples of it")
 
 
-def variant_ct(cfg: Config, label: str) -> CTConfig:
+def variant_ct(cfg: Program, label: str) -> CTConfig:
     """The c.t. settings of the variant ``label``: ``cfg.ct`` with the label's settings."""
     _, settings = parse_variant(label)
     return dataclasses.replace(cfg.ct, **{k.split(".")[1]: v for k, v in settings.items()})
 
 
-def evaluation_steps(cfg: Config) -> list[int]:
+def evaluation_steps(cfg: Program) -> list[int]:
     """The steps after which the members are evaluated: every multiple of ``eval.every``
     counted from step 0 that lies after the warm-up, and the run's final window of
     ``eval.final_window`` evaluations ``eval.final_every`` apart, ending at ``steps``."""
@@ -364,7 +468,7 @@ def evaluation_steps(cfg: Config) -> list[int]:
     return sorted({*every, *(step for step in final if step > cfg.train.warmup)})
 
 
-def schedule(cfg: Config) -> list[tuple[str, int, int]]:
+def schedule(cfg: Program) -> list[tuple[str, int, int]]:
     """``(phase, env steps, step at its end)``: the warm-up, then learning segments that end at
     the evaluation steps (:func:`evaluation_steps`)."""
     segments, done = [("warmup", cfg.train.warmup, cfg.train.warmup)], cfg.train.warmup
@@ -374,12 +478,36 @@ def schedule(cfg: Config) -> list[tuple[str, int, int]]:
     return segments
 
 
-def flatten(cfg: Config) -> dict:
-    """The resolved config as ``{dotted.key: value}``, with ``variants`` as a list of labels."""
-    return {**{key: _get(cfg, key) for key in LEAVES}, "variants": list(cfg.variants)}
+def flatten(config: Config) -> dict:
+    """The resolved config as saved in ``config.json``: ``{dotted.key: value}``, with
+    ``variants`` as a list of labels and without the keys of one call (``INVOCATION``)."""
+    program = {key: _get(config.program, key) for key in PROGRAM_LEAVES}
+    run = {key: _get(config.run, key) for key in RUN_LEAVES if key not in INVOCATION}
+    return {**program, "variants": list(config.program.variants), **run}
 
 
 def _get(cfg, dotted: str):
     for part in dotted.split("."):
         cfg = getattr(cfg, part)
     return cfg
+
+
+def describe() -> list[tuple[str, str, str]]:
+    """``(key, default, help)`` for every key, from the dataclasses' fields: ``--help``."""
+    rows = []
+
+    def walk(cls, prefix=""):
+        hints = typing.get_type_hints(cls)
+        for f in dataclasses.fields(cls):
+            if dataclasses.is_dataclass(hints[f.name]):
+                walk(hints[f.name], f"{prefix}{f.name}.")
+            elif f.name != "variants":
+                key = f"{prefix}{f.name}"
+                default = f.default if f.default is not dataclasses.MISSING else None
+                allowed = f" (one of {', '.join(CHOICES[key])})" if key in CHOICES else ""
+                rows.append((key, _format(default).lower() if default is None else
+                             _format(default), f.metadata.get("help", "") + allowed))
+
+    walk(Program)
+    walk(RunSettings)
+    return rows

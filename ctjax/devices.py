@@ -43,6 +43,11 @@ def join_hosts(environ: Mapping[str, str] = os.environ) -> bool:
     return True
 
 
+def is_first_process() -> bool:
+    """Whether this process writes the logs (the only one, or host 0 of several)."""
+    return jax.process_index() == 0
+
+
 def member_sharding(members: int, devices: int = 0) -> NamedSharding:
     """The sharding of the member axis over the first ``devices`` devices (0: all of them).
 

@@ -1,6 +1,6 @@
 """Brax MJX locomotion tasks as pure ``reset``/``step`` functions with a time limit.
 
-What the wrapper adds to Brax's environments (DESIGN §1, §3):
+What the wrapper adds to Brax's environments:
 - termination (the body fell) and truncation (the time limit ran out) are kept apart;
 - the true last observation of an episode is returned as ``next_obs``; the reset observation
   that follows it is nobody's successor;
@@ -16,18 +16,41 @@ What the wrapper adds to Brax's environments (DESIGN §1, §3):
 
 from __future__ import annotations
 
+import contextlib
+import io
+import re
+import sys
+import warnings
 from typing import Any, Callable, NamedTuple
 
 import chex
 import jax
 import jax.numpy as jnp
-from brax.base import Motion, Transform
-from brax.envs.base import State as BraxState
-from brax.mjx import pipeline as brax_pipeline
 from flax import struct
-from mujoco import mjx
 
 from ctjax.solver import SOLVER_DEFAULTS
+
+# MJX prints these on stdout when the optional warp backend is absent, and Brax warns that it
+# is no longer maintained (ctjax uses its MJX models and pipeline, which MJX maintains); both
+# come on every run. Exactly these are silenced; other output and warnings pass.
+WARP_NOTICE = re.compile(r"^Failed to import (mujoco_)?warp: .*\n?", re.MULTILINE)
+warnings.filterwarnings("ignore", message="Brax System, piplines and environments are not "
+                        "actively being maintained", category=UserWarning)
+
+
+@contextlib.contextmanager
+def _without_warp_notice():
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        yield
+    sys.stdout.write(WARP_NOTICE.sub("", printed.getvalue()))
+
+
+with _without_warp_notice():
+    from brax.base import Motion, Transform
+    from brax.envs.base import State as BraxState
+    from brax.mjx import pipeline as brax_pipeline
+    from mujoco import mjx
 
 BRAX_NAMES = {"hopper": "hopper", "walker": "walker2d", "ant": "ant", "cheetah": "halfcheetah"}
 
@@ -163,8 +186,7 @@ def physics_frames(brax_env) -> Callable:
     carries ``Physics`` instead of the whole pipeline state; each frame is Brax's own
     ``mjx.step`` of the state rebuilt from it. The result holds the last frame's ``Physics``
     (the tasks' reward and observation read its positions, velocities and body frames) and
-    zeros in every derived field. A smaller loop carry compiled faster, on the CPU machine
-    and on an H200 (NOTES, change 10), and JAX batches the loop's body once instead of twice
+    zeros in every derived field. A smaller loop carry compiles faster, and JAX batches the loop's body once instead of twice
     (the zeros would enter it unbatched and leave batched)."""
     sys = brax_env.sys
     frames = int(round(float(brax_env.dt / sys.opt.timestep)))

@@ -1,19 +1,24 @@
 """The run's CSV logs: ``train.csv`` (one row per segment and member) and ``eval.csv`` (one
 row per evaluation and member), written as segments finish and flushed each time, so that a
-run cut short keeps what it logged (DESIGN §4)."""
+run cut short keeps what it logged."""
 
 from __future__ import annotations
 
 import csv
+import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 EVAL_COLUMNS = ["step", "member", "seed", "variant", "return_mean", "return_std"]
 TRAIN_COLUMNS = ["step", "member", "seed", "variant", "phase", "episodes", "train_return",
                  "nonfinite", "diverged", "critic_loss", "actor_loss", "q_mean", "alpha",
                  "alpha_loss", "entropy", "beta", "distance", "disc_loss", "eps_mean"]
+
+
+NUMERIC_TRAIN_COLUMNS = [c for c in TRAIN_COLUMNS if c not in ("step", "member", "seed",
+                                                              "variant", "phase", "diverged")]
 
 
 class Table:
@@ -51,10 +56,11 @@ def scalar(value) -> float | int:
     return round(value, 6) if isinstance(value, float) else value
 
 
-def log_segment(bar: tqdm, train_log: Table, eval_log: Table, who: list[dict], phase: str,
-                length: int, end: int, metrics: dict) -> None:
-    """The rows of one segment of ``length`` env steps ending at step ``end``, from its
-    fetched ``metrics`` (each [members, ...]; ``who`` names the members), and its progress."""
+def log_segment(train_log: Table, eval_log: Table, who: list[dict], phase: str, end: int,
+                metrics: dict) -> float | None:
+    """Writes the rows of one segment ending at step ``end``, from its fetched ``metrics``
+    (each [members, ...]; ``who`` names the members); returns the mean evaluation return of
+    all members, or None for a segment without an evaluation."""
     train_log.write([{**w, "phase": phase, **{k: scalar(v[i]) for k, v in metrics.items()
                                               if k != "eval_returns"}}
                      for i, w in enumerate(who)])
@@ -63,5 +69,56 @@ def log_segment(bar: tqdm, train_log: Table, eval_log: Table, who: list[dict], p
         eval_log.write([{"step": end, **w, "return_mean": scalar(returns[i].mean()),
                          "return_std": scalar(returns[i].std())}
                         for i, w in enumerate(who)])
-        bar.set_postfix(eval_return=f"{returns.mean():.1f}")
-    bar.update(len(who) * length)
+        return float(returns.mean())
+    return None
+
+
+@dataclass(frozen=True)
+class RunLogs:
+    """One study run's logs: evaluations, training rows and its config."""
+
+    name: str
+    config: dict
+    evals: dict[str, dict[int, np.ndarray]]  # variant -> step -> returns [seeds]
+    train: dict[str, dict[str, dict[int, np.ndarray]]]  # variant -> column -> step -> [seeds]
+
+    @property
+    def final_window(self) -> list[int]:
+        steps, count = self.config["steps"], self.config["eval.final_window"]
+        return [steps - i * self.config["eval.final_every"] for i in range(count)][::-1]
+
+    def scores(self, variant: str) -> np.ndarray:
+        """Each seed's mean evaluation return over the final window."""
+        return np.mean([self.evals[variant][step] for step in self.final_window], axis=0)
+
+    @property
+    def finished(self) -> bool:
+        return all(step in steps for steps in self.evals.values() for step in self.final_window)
+
+
+def _by_step(rows: list[dict], column: str) -> dict[str, dict[int, np.ndarray]]:
+    grouped: dict[str, dict[int, list]] = {}
+    for row in rows:
+        value = float(row[column]) if row[column] != "" else np.nan
+        grouped.setdefault(row["variant"], {}).setdefault(int(row["step"]), []).append(
+            (int(row["seed"]), value))
+    return {variant: {step: np.array([v for _, v in sorted(pairs)])
+                      for step, pairs in steps.items()}
+            for variant, steps in grouped.items()}
+
+
+def load_run(run_dir: Path | str) -> RunLogs:
+    """A run directory's logs as arrays: ``evals[variant][step]`` and
+    ``train[variant][column][step]`` hold one value per seed, in seed order (learning
+    segments only in ``train``)."""
+    run_dir = Path(run_dir)
+    with (run_dir / "eval.csv").open(newline="") as file:
+        evals = _by_step(list(csv.DictReader(file)), "return_mean")
+    with (run_dir / "train.csv").open(newline="") as file:
+        learning = [row for row in csv.DictReader(file) if row["phase"] == "learn"]
+    train = {}
+    for column in NUMERIC_TRAIN_COLUMNS:
+        for variant, steps in _by_step(learning, column).items():
+            train.setdefault(variant, {})[column] = steps
+    config = json.loads((run_dir / "config.json").read_text())
+    return RunLogs(run_dir.name, config, evals, train)

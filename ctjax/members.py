@@ -13,7 +13,7 @@ import jax
 import numpy as np
 from flax import struct
 
-from ctjax.config import ALGOS, CTConfig, Config, parse_variant, variant_ct
+from ctjax.config import ALGOS, CTConfig, Program, parse_variant, variant_ct
 from ctjax.transitions import MixingParams
 
 
@@ -32,21 +32,23 @@ class Member:
     ct: CTConfig
 
 
-def variants(cfg: Config) -> list[tuple[str, str, CTConfig]]:
+def variants(cfg: Program) -> list[tuple[str, str, CTConfig]]:
     """``(label, algo, ct settings)`` per variant, e.g. ``sac_ct[ct.tolerance=0.05]``."""
     return [(label, parse_variant(label)[0], variant_ct(cfg, label)) for label in cfg.variants]
 
 
-def uses_mixing(cfg: Config) -> bool:
+def uses_mixing(cfg: Program) -> bool:
     """Whether any member of ``cfg`` trains with continuous transitions."""
     return any(ALGOS[algo][1] for _, algo, _ in variants(cfg))
 
 
-def expand(cfg: Config) -> list[Member]:
+def expand(cfg: Program, seed: int = 0) -> list[Member]:
+    """Every member: for each variant in order, ``cfg.seeds`` members with seeds ``seed``,
+    ``seed + 1``, ..."""
     members = []
     for label, algo, ct in variants(cfg):
         for offset in range(cfg.seeds):
-            members.append(Member(index=len(members), seed=cfg.seed + offset, variant=label,
+            members.append(Member(index=len(members), seed=seed + offset, variant=label,
                                   algo=algo, ct=ct))
     return members
 

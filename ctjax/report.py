@@ -15,8 +15,6 @@ from the same logs.
 
 from __future__ import annotations
 
-import csv
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +22,7 @@ import numpy as np
 from scipy import stats
 
 from ctjax import study
+from ctjax.logs import RunLogs, load_run
 
 CONFIDENCE = 0.95
 RESAMPLES = 10_000
@@ -40,53 +39,6 @@ PAPER = {
     ("ant", "sac"): (1029, 322), ("ant", "sac_ct"): (2767, 731),
 }
 NAMES = {"td3": "TD3", "td3_ct": "TD3+c.t.", "sac": "SAC", "sac_ct": "SAC+c.t."}
-
-
-@dataclass(frozen=True)
-class RunLogs:
-    """One study run's logs: evaluations, training rows and its config."""
-
-    name: str
-    config: dict
-    evals: dict[str, dict[int, np.ndarray]]  # variant -> step -> returns [seeds]
-    train: dict[str, dict[str, dict[int, np.ndarray]]]  # variant -> column -> step -> [seeds]
-
-    @property
-    def final_window(self) -> list[int]:
-        steps, count = self.config["steps"], self.config["eval.final_window"]
-        return [steps - i * self.config["eval.final_every"] for i in range(count)][::-1]
-
-    def scores(self, variant: str) -> np.ndarray:
-        """Each seed's mean evaluation return over the final window."""
-        return np.mean([self.evals[variant][step] for step in self.final_window], axis=0)
-
-    @property
-    def finished(self) -> bool:
-        return all(step in steps for steps in self.evals.values() for step in self.final_window)
-
-
-def _by_step(rows: list[dict], column: str) -> dict[str, dict[int, np.ndarray]]:
-    grouped: dict[str, dict[int, list]] = {}
-    for row in rows:
-        value = float(row[column]) if row[column] != "" else np.nan
-        grouped.setdefault(row["variant"], {}).setdefault(int(row["step"]), []).append(
-            (int(row["seed"]), value))
-    return {variant: {step: np.array([v for _, v in sorted(pairs)])
-                      for step, pairs in steps.items()}
-            for variant, steps in grouped.items()}
-
-
-def load_run(run_dir: Path) -> RunLogs:
-    with (run_dir / "eval.csv").open(newline="") as file:
-        evals = _by_step(list(csv.DictReader(file)), "return_mean")
-    with (run_dir / "train.csv").open(newline="") as file:
-        learning = [row for row in csv.DictReader(file) if row["phase"] == "learn"]
-    train = {}
-    for column in ("beta", "distance"):
-        for variant, steps in _by_step(learning, column).items():
-            train.setdefault(variant, {})[column] = steps
-    config = json.loads((run_dir / "config.json").read_text())
-    return RunLogs(run_dir.name, config, evals, train)
 
 
 def load_study(directory: Path) -> dict[str, RunLogs]:

@@ -156,14 +156,14 @@ def run_study(out: Path, planned: list[study.StudyRun], slots: list[str | None],
 
 
 def _member_steps(run: study.StudyRun) -> int:
-    cfg = parse([*run.argv, "out=unused"])
-    return len(cfg.variants) * cfg.seeds * cfg.steps
+    program = parse([*run.argv, "out=unused"]).program
+    return len(program.variants) * program.seeds * program.steps
 
 
 def _fraction(out: Path, run: study.StudyRun) -> float:
     if study.status(out / run.name) == "done":
         return 1.0
-    steps = parse([*run.argv, "out=unused"]).steps
+    steps = parse([*run.argv, "out=unused"]).program.steps
     return min(study.progress(out / run.name) / steps, 1.0)
 
 

@@ -53,9 +53,10 @@ def runs(envs=ENVS, learners=LEARNERS, seeds: int = 10, extra: tuple[str, ...] =
 
 
 def status(run_dir: Path) -> str:
-    """``done`` (summary.json written), ``stopped`` (a checkpoint to resume from) or
+    """``done`` (its summary says finished), ``stopped`` (a checkpoint to resume from) or
     ``pending`` (nothing to keep: never started, or killed before its first checkpoint)."""
-    if (run_dir / "summary.json").is_file():
+    summary = run_dir / "summary.json"
+    if summary.is_file() and json.loads(summary.read_text()).get("finished", True):
         return "done"
     checkpoints = run_dir / "checkpoints"
     if checkpoints.is_dir() and any(p.name.isdigit() for p in checkpoints.iterdir()):

@@ -1,201 +1,142 @@
-"""The compiled training program: one step is act -> env step -> buffer add -> pair sample ->
-mix -> discriminator/beta update -> agent update, run as a ``lax.scan`` and vmapped over members.
+"""The command line: ``python -m ctjax.train env=ant algo=sac_ct seeds=8`` (or ``ctjax-train``).
 
-``python -m ctjax.train env=ant algo=sac_ct seeds=8`` runs it; the host loop (logs, progress,
-run directory) lives in :mod:`ctjax.run`.
-
-Structure instead of conditionals (DESIGN §2): the warm-up of random actions is its own scan,
-and the policy delay is an inner scan of ``policy_delay`` critic steps followed by one actor
-step. Evaluation is a third program, run by the host after every learning chunk on the policy
-and the key the chunk ends with: kept apart, the programs (with the init program, a fourth)
-compile in background threads while earlier phases run (:mod:`ctjax.programs`), and the
-evaluation is compiled once for every chunk length. When no member uses continuous
-transitions, the discriminator and the temperature are left out of the program altogether.
+Every argument is ``key=value`` (``--help`` lists them). Bad input prints one line, exits 2 and
+writes nothing. Ctrl-C or SIGTERM checkpoints at the end of the running segment, writes
+``summary.json``, prints the command that resumes the run and exits 130 (SIGTERM: 143); a
+second Ctrl-C stops at once. Nothing here is imported by the compiled-program code.
 """
 
 from __future__ import annotations
 
-from functools import partial
-from typing import Any, Callable, NamedTuple
+import signal
+import sys
+import time
 
-import jax
-import jax.numpy as jnp
-import numpy as np
-from flax import struct
+from tqdm import tqdm
 
-from ctjax import buffer as replay
-from ctjax.agent import Agent
-from ctjax.buffer import Buffer, Transition
-from ctjax.config import Config
-from ctjax.envs import Env, EnvState, StepOutput, all_finite, make_env
-from ctjax.evaluate import make_evaluate
-from ctjax.members import MemberParams, uses_mixing
-from ctjax.sac import make_sac
-from ctjax.td3 import make_td3
-from ctjax.transitions import Mixer, MixingState, make_mixer
+from ctjax import config as configuration
+from ctjax import devices, runner
+from ctjax.config import Config, ConfigError
+
+EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
 
-@struct.dataclass
-class TrainState:
-    agent: Any
-    mixing: MixingState
-    buffer: Buffer
-    env: EnvState
-    key: jax.Array  # advanced by one split per stage; subkeys are used once
-    step: jax.Array  # int32 env steps taken
-    eval_key: jax.Array  # split off at the end of each learning chunk for its evaluation
+def usage() -> str:
+    rows = configuration.describe()
+    width = max(len(key) for key, _, _ in rows) + 2
+    lines = ["usage: python -m ctjax.train [key=value ...]", "",
+             "Trains SAC or TD3, with or without continuous transitions, on an MJX task; every "
+             "member", "(seeds x variants) in one compiled program. Integers may be written "
+             "1e5 or 100_000.", "", f"{'key':<{width}}{'default':<12}meaning"]
+    lines += [f"{key:<{width}}{default:<12}{text}" for key, default, text in rows]
+    lines += ["", "sweep.KEY=[v1,v2,...]   one variant per value (Cartesian product of "
+              "several), for KEY in", "                        " + ", ".join(
+                  configuration.SWEEPABLE),
+              "variants=[v1,v2,...]    the variants one by one, each algo[key=value,...], e.g. "
+              "sac_ct[ct.pairs=random]", "",
+              "Examples:", "  python -m ctjax.train env=hopper algo=sac_ct seeds=8 steps=2e5",
+              "  python -m ctjax.train env=ant sweep.algo=[sac,sac_ct] seeds=4",
+              "  python -m ctjax.train resume=runs/hopper-sac_ct-20261222-101500"]
+    return "\n".join(lines)
 
 
-class Trainer(NamedTuple):
-    """Pure per-member functions; vmap and jit them (see :func:`compile_members`)."""
+class Console:
+    """Progress on the terminal: a line per stage, and for the learning phase a bar of
+    member-steps whose rate and ETA count learning only (not the warm-up or compiling)."""
 
-    init: Callable[[MemberParams], TrainState]
-    warmup: Callable[[TrainState, MemberParams, int], tuple[TrainState, dict]]
-    learn: Callable[[TrainState, MemberParams, int], tuple[TrainState, dict]]
-    evaluate: Callable[[Any, jax.Array], dict]
+    def __init__(self, cfg: Config, enabled: bool = True):
+        self.cfg, self.enabled, self.bar, self.members = cfg, enabled, None, 1
 
-
-def make_agent(cfg: Config, obs_size: int, action_size: int) -> Agent:
-    hidden = (cfg.train.hidden_size,) * cfg.train.hidden_layers
-    common = dict(obs_size=obs_size, action_size=action_size, hidden=hidden,
-                  gamma=cfg.train.gamma, tau=cfg.train.tau)
-    if cfg.learner == "sac":
-        return make_sac(lr=cfg.sac.lr, init_alpha=cfg.sac.init_alpha, **common)
-    return make_td3(lr=cfg.td3.lr, policy_delay=cfg.td3.policy_delay,
-                    target_noise=cfg.td3.target_noise, noise_clip=cfg.td3.noise_clip,
-                    explore_noise=cfg.td3.explore_noise, **common)
-
-
-def make_trainer(cfg: Config, env: Env | None = None) -> Trainer:
-    env = env or make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations,
-                          cfg.physics.episode_length)
-    agent = make_agent(cfg, env.obs_size, env.action_size)
-    hidden = (cfg.train.hidden_size,) * cfg.train.hidden_layers
-    mixer: Mixer = make_mixer(env.obs_size, env.action_size, hidden, cfg.ct.disc_lr,
-                              cfg.ct.beta_lr, cfg.ct.beta_min)
-    run_episodes = make_evaluate(env, agent.act, cfg.eval.episodes)
-    capacity = min(cfg.train.buffer_size, cfg.steps)
-    batch_size = cfg.train.batch_size
-    mixing_used = uses_mixing(cfg)
-
-    def init(params: MemberParams) -> TrainState:
-        agent_key, mixing_key, env_key, run_key = jax.random.split(
-            jax.random.PRNGKey(params.seed), 4)
-        return TrainState(agent=agent.init(agent_key),
-                          mixing=mixer.init(mixing_key, params.mixing),
-                          buffer=replay.init(capacity, env.obs_size, env.action_size),
-                          env=env.reset(env_key), key=run_key, step=jnp.zeros((), jnp.int32),
-                          eval_key=jnp.zeros_like(run_key))
-
-    def interact(state: TrainState, action: jax.Array, key: jax.Array):
-        env_state, out = env.step(state.env, action, key)
-        transition = Transition(obs=state.env.obs, action=action, reward=out.reward,
-                                next_obs=out.next_obs,
-                                terminated=out.terminated.astype(jnp.float32))
-        buffer = replay.add(state.buffer, transition, out.ended, out.finite)
-        state = state.replace(env=env_state, buffer=buffer, step=state.step + 1)
-        return state, _episode_metrics(out)
-
-    def warmup_step(state: TrainState, _):
-        key, action_key, reset_key = jax.random.split(state.key, 3)
-        action = jax.random.uniform(action_key, (env.action_size,), minval=-1.0, maxval=1.0)
-        return interact(state.replace(key=key), action, reset_key)
-
-    def critic_step(params: MemberParams, state: TrainState, _):
-        key, action_key, reset_key, sample_key, mix_key, critic_key = jax.random.split(
-            state.key, 6)
-        action = agent.explore(state.agent, state.env.obs, action_key)
-        state, episode_metrics = interact(state.replace(key=key), action, reset_key)
-        first, second, first_ended = replay.sample_pairs(
-            state.buffer, sample_key, batch_size, params.mixing.random_pairs)
-        mixing, batch, mix_metrics = state.mixing, first, {}
-        if mixing_used:  # static: a program of plain SAC/TD3 members has no discriminator
-            mixing, batch, mix_metrics = mixer.update(state.mixing, first, second, first_ended,
-                                                      params.mixing, mix_key)
-        agent_state, critic_metrics = agent.update_critic(state.agent, batch, critic_key)
-        state = state.replace(agent=agent_state, mixing=mixing)
-        return state, (batch, {**episode_metrics, **mix_metrics, **critic_metrics})
-
-    def learn_step(params: MemberParams, state: TrainState, _):
-        state, (batches, metrics) = jax.lax.scan(
-            partial(critic_step, params), state, length=agent.policy_delay)
-        key, actor_key = jax.random.split(state.key)
-        last_batch = jax.tree.map(lambda x: x[-1], batches)
-        agent_state, actor_metrics = agent.update_actor(state.agent, last_batch, actor_key)
-        metrics = {**jax.tree.map(jnp.mean, metrics), **actor_metrics,
-                   "episodes": metrics["episodes"].sum(),
-                   "return_sum": metrics["return_sum"].sum()}
-        return state.replace(agent=agent_state, key=key), metrics
-
-    def warmup(state: TrainState, params: MemberParams, length: int):
-        del params
-        state, metrics = jax.lax.scan(warmup_step, state, length=length)
-        return state, _summarise(metrics, state)
-
-    def learn(state: TrainState, params: MemberParams, length: int):
-        """``length`` env steps of learning (a multiple of the policy delay)."""
-        state, metrics = jax.lax.scan(partial(learn_step, params), state,
-                                      length=length // agent.policy_delay)
-        key, eval_key = jax.random.split(state.key)
-        return state.replace(key=key, eval_key=eval_key), _summarise(metrics, state)
-
-    def evaluate(agent_state: Any, eval_key: jax.Array) -> dict:
-        """``eval.episodes`` deterministic episodes of the policy in ``agent_state`` (a
-        chunk's ``state.agent``, with its ``state.eval_key``): ``eval_returns`` [episodes].
-        It reads no other part of the state, so that the run may evaluate a copy of the
-        policy while the next chunk, which donates the state, runs."""
-        return {"eval_returns": run_episodes(agent_state, eval_key)}
-
-    return Trainer(init=init, warmup=warmup, learn=learn, evaluate=evaluate)
+    def __call__(self, step: int, info: dict) -> None:
+        event = info["event"]
+        if not self.enabled:
+            return
+        if event == "start":
+            self.members = info["members"]
+            flat = configuration.flatten(self.cfg)
+            print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
+            if info["compiling"]:
+                names = ", ".join(_program_name(key) for key in info["compiling"])
+                print(f"ctjax: compiling {names}; each phase starts once its program is ready")
+            print(f"ctjax: writing to {info['out']}", flush=True)
+        elif event == "learning":
+            total = self.members * self.cfg.program.steps
+            self.bar = tqdm(total=total, initial=self.members * step, unit="member-step",
+                            unit_scale=True, dynamic_ncols=True)
+        elif event == "compiled":
+            write = self.bar.write if self.bar else print
+            write(f"ctjax: compiled in {info['compile_s']:.1f} s, of which the run waited "
+                  f"{info['compile_wait_s']:.1f} s")
+        elif event == "segment" and info["phase"] == "warmup":
+            print(f"ctjax: warm-up of {info['length']} random steps done", flush=True)
+        elif event == "segment" and self.bar is not None:
+            if info["eval_return"] is not None:
+                self.bar.set_postfix(eval_return=f"{info['eval_return']:.1f}", refresh=False)
+            self.bar.update(self.members * info["length"])
+        elif event == "end":
+            if self.bar is not None:
+                self.bar.close()
+            out = self.cfg.run.out
+            summary = info["summary"]
+            if info["stopped"]:
+                print(f"ctjax: stopped at step {step} ({info['stopped']}); continue with: "
+                      f"python -m ctjax.train resume={out}")
+            elif summary is not None:
+                timing = summary["timing"]
+                print(f"ctjax: {summary['members']} members x {summary['steps']} steps, "
+                      f"compile {timing['compile_s']:.1f} s (waited "
+                      f"{timing['compile_wait_s']:.1f} s), "
+                      f"{timing['member_steps_per_s']:.0f} member-steps/s; wrote {out}")
 
 
-def diverged(state: TrainState) -> jax.Array:
-    """Whether any parameter of the agent or the discriminator is non-finite (one member)."""
-    return ~all_finite(state.agent, state.mixing)
+def _program_name(key: tuple) -> str:
+    phase, length = key
+    return phase if length is None else f"{phase} ({length} steps)"
 
 
-def _episode_metrics(out: StepOutput) -> dict:
-    return {"episodes": out.ended.astype(jnp.int32), "return_sum": out.episode_return}
+class Interrupts:
+    """SIGINT and SIGTERM ask the run to stop at its next segment end; a second one stops the
+    process at once (the default action is restored)."""
+
+    def __init__(self):
+        self.received: int | None = None
+        self.at = 0.0
+
+    def __enter__(self):
+        self._previous = {s: signal.signal(s, self._handle) for s in EXIT_CODES}
+        return self
+
+    def __exit__(self, *exc):
+        for number, handler in self._previous.items():
+            signal.signal(number, handler)
+
+    def _handle(self, number, frame):
+        self.received, self.at = number, time.monotonic()
+        for other in EXIT_CODES:
+            signal.signal(other, signal.SIG_DFL)
+        print(f"\nctjax: {signal.Signals(number).name} received: checkpointing at the end of "
+              "this segment; press Ctrl-C again to stop at once", file=sys.stderr, flush=True)
+
+    def reason(self) -> str | None:
+        return signal.Signals(self.received).name if self.received else None
 
 
-def _summarise(metrics: dict, state: TrainState) -> dict:
-    """Chunk means of the step metrics, episode counts summed, and running env counters."""
-    summary = {k: jnp.mean(v) for k, v in metrics.items() if k not in ("episodes", "return_sum")}
-    episodes = metrics["episodes"].sum()
-    summary["episodes"] = episodes
-    summary["train_return"] = jnp.where(
-        episodes > 0, metrics["return_sum"].sum() / jnp.maximum(episodes, 1), jnp.nan)
-    summary["nonfinite"] = state.env.nonfinite
-    summary["diverged"] = diverged(state)
-    summary["step"] = state.step
-    return summary
-
-
-def merged_warmup(summaries: list[dict]) -> dict:
-    """One summary for consecutive warm-up executions, from their fetched summaries (numpy,
-    each value [members]) in order: episodes summed, the train return their episode-weighted
-    mean (NaN without episodes), and the last piece's running counters. The summary a single
-    execution of the whole warm-up gives."""
-    episodes = np.sum([s["episodes"] for s in summaries], axis=0)
-    return_sum = np.sum([np.where(s["episodes"] > 0, s["train_return"] * s["episodes"], 0.0)
-                         for s in summaries], axis=0)
-    train_return = np.where(episodes > 0, return_sum / np.maximum(episodes, 1), np.nan)
-    return {**summaries[-1], "episodes": episodes,
-            "train_return": train_return.astype(summaries[-1]["train_return"].dtype)}
-
-
-def compile_members(fn: Callable, length: int | None = None,
-                    sharding: jax.sharding.Sharding | None = None) -> Callable:
-    """``jit(vmap(fn))`` over the leading member axis of (state, params); donates the state.
-    With ``sharding`` (see :mod:`ctjax.devices`) every input and output is split by member."""
-    body = fn if length is None else partial(fn, length=length)
-    if sharding is None:
-        return jax.jit(jax.vmap(body), donate_argnums=0)
-    return jax.jit(jax.vmap(body), donate_argnums=0, in_shardings=(sharding, sharding),
-                   out_shardings=sharding)
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if any(arg in ("-h", "--help", "help") for arg in argv):
+        print(usage())
+        return 0
+    devices.join_hosts()
+    runner.use_compilation_cache()
+    try:
+        cfg = Config.parse(argv)
+        with Interrupts() as interrupts:
+            runner.run(cfg, Console(cfg, enabled=devices.is_first_process()), interrupts.reason)
+    except ConfigError as error:
+        print(f"ctjax: error: {error}", file=sys.stderr)
+        return 2
+    return EXIT_CODES[interrupts.received] if interrupts.received else 0
 
 
 if __name__ == "__main__":
-    from ctjax.run import main
-
     raise SystemExit(main())

@@ -1,7 +1,7 @@
 """Continuous transitions: the paper's Equations 1-5 (numbered as in its LaTeX source), in one place.
 
 Lin et al., "Continuous Transition: Improving Sample Efficiency for Continuous Control Problems
-via MixUp", ICRA 2021. Semantics as pinned down in DESIGN §1:
+via MixUp", ICRA 2021, with the semantics of the authors' code:
 
 - Eq. 1, mixing: ``T' = M_eps(T_t, T_{t+1}) = T_t + eps (T_{t+1} - T_t)`` on all five fields
   (the paper writes ``eps x_i + (1 - eps) x_j``; under a symmetric Beta both draw the same
@@ -31,7 +31,7 @@ from ctjax.networks import MLP
 
 @struct.dataclass
 class MixingParams:
-    """Per-member settings of c.t.; each is an array leaf so members can differ (DESIGN §2)."""
+    """Per-member settings of c.t.; each is an array leaf so members can differ."""
 
     enabled: jax.Array  # bool: False gives plain SAC/TD3 (eps = 0)
     tolerance: jax.Array  # float32 m
@@ -82,8 +82,7 @@ def symmetric_beta(key: jax.Array, beta: jax.Array, shape: tuple[int, ...]) -> j
     and the ratio is ``sigmoid(log X - log Y)``, finite even for ``beta = 1e-3``. Each draw
     takes the first accepted of ``JOEHNK_CANDIDATES`` candidates side by side instead of
     ``jax.random.beta``'s rejection loops, which under vmap become while loops over the whole
-    batch (on an H100 they took 0.75 ms of a 4.1 ms step at 16 members; see
-    ``experiments/results/bench/NOTES.md``). A candidate is accepted with probability
+    batch and cost a large part of a step. A candidate is accepted with probability
     ``Gamma(beta + 1)^2 / Gamma(2 beta + 1)``, at least 1/2 for beta <= 1, so all 32 fail with
     probability at most 2^-32 (then the first candidate's ratio is used): the draw is within
     total variation 2^-32 of ``Beta(beta, beta)``, finer than the 2^-24 grid of the float32

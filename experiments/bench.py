@@ -36,7 +36,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ctjax import buffer as replay
-from ctjax import config, devices, envs, programs, train, transitions
+from ctjax import config, devices, envs, programs, trainer, transitions
 from ctjax.members import expand
 
 
@@ -98,23 +98,39 @@ def _bytes(tree) -> int:
     return int(sum(x.size * x.dtype.itemsize for x in jax.tree.leaves(tree)))
 
 
-def _built(cfg: config.Config, trainer: train.Trainer | None = None):
+def _built(cfg: config.Program, built: trainer.Trainer | None = None):
     """``(trainer, sharding, params, like, seconds)``: what the programs of ``cfg`` are lowered
     with, built as ``ctjax.run`` builds them but outside its cache, and the time that took."""
     started = time.perf_counter()
-    trainer = trainer or train.make_trainer(cfg)
+    built = built or trainer.make_trainer(cfg)
     members = expand(cfg)
     sharding = devices.member_sharding(len(members), cfg.devices)
-    params, like = programs.placed(trainer, members, sharding)
-    return trainer, sharding, params, like, time.perf_counter() - started
+    params, like = programs.placed(built, members, sharding)
+    return built, sharding, params, like, time.perf_counter() - started
 
 
-def _program_keys(cfg: config.Config, chunk: int) -> set:
-    return {("init", None), programs.program_key("warmup", cfg.train.warmup), ("learn", chunk),
-            ("evaluate", None)}
+def _program_keys(cfg: config.Program, chunk: int) -> set:
+    return {("init", None), ("warmup", cfg.train.warmup), ("learn", chunk), ("evaluate", None)}
 
 
-def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None,
+class Timeline:
+    """Per program of a ``programs.Compiling``, how long fetching it waited and when it
+    returned (seconds from the start): where a run's compile wait goes."""
+
+    def __init__(self, compiling: programs.Compiling):
+        self.compiling, self.started, self.events = compiling, time.perf_counter(), {}
+
+    def get(self, key, running=None):
+        before = time.perf_counter()
+        program = self.compiling.get(key, running)
+        after = time.perf_counter()
+        name = key[0] if key[1] is None else f"{key[0]}_{key[1]}"
+        self.events[name] = {"waited_s": round(after - before, 2),
+                             "fetched_at_s": round(after - self.started, 2)}
+        return program
+
+
+def measure(cfg: config.Program, chunk: int, built: trainer.Trainer | None = None,
             full_eval: bool = False, overlap: bool = True) -> dict:
     """Compiles the run's programs for ``cfg`` and runs the init, the warm-up, one learning
     chunk of ``chunk`` steps and one evaluation as ``ctjax.run`` does: each as soon as its
@@ -122,32 +138,32 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     evaluation compiles while the chunk runs (``compile_wait_s`` counts what the chunk did not
     hide; a run would have the second chunk hide the rest of the evaluation's compile, which
     this one-chunk measure leaves counted, see the evaluation's ``waited_s``). With
-    ``overlap=False`` nothing runs before every program is compiled (the run before change 8).
+    ``overlap=False`` nothing runs before every program is compiled.
 
     The evaluation of a fresh policy ends early (hopper falls within ~20 steps); with
     ``full_eval`` an evaluation whose episodes never terminate is timed too: the cost of
     evaluating a policy that survives the whole time limit."""
-    trainer, sharding, params, like, build_s = _built(cfg, trainer)
+    built, sharding, params, like, build_s = _built(cfg, built)
     m = params.seed.shape[0]
     keys = _program_keys(cfg, chunk)
     started = time.perf_counter()
-    compiling = programs.Compiling(trainer, keys, like, params, sharding, {})
+    compiling = programs.Compiling(built, keys, like, params, sharding, {})
+    timeline = Timeline(compiling)
     if not overlap:
         compiling.wait_all()
-    state, init_s = _timed(compiling.get(("init", None)), params)
-    warmup = compiling.get(programs.program_key("warmup", cfg.train.warmup))
-    (state, _), warmup_s = _timed(programs.warmed_up, warmup, state, params, cfg.train.warmup,
-                                  lambda: compiling.autotuning("learn"))
-    learn = compiling.get(("learn", chunk))
+    state, init_s = _timed(timeline.get(("init", None)), params)
+    warmup = timeline.get(("warmup", cfg.train.warmup))
+    (state, _), warmup_s = _timed(warmup, state, params)
+    learn = timeline.get(("learn", chunk))
     startup_s = time.perf_counter() - started  # until the first learning step can start
     (state, metrics), learn_s = _timed(learn, state, params)
-    evaluate = compiling.get(("evaluate", None))  # compiled beside the chunk, as in a run
+    evaluate = timeline.get(("evaluate", None))  # compiled beside the chunk, as in a run
     evaluation, eval_s = _timed(evaluate, state.agent, state.eval_key)
     early_eval = cfg.eval.every / chunk * learn_s + eval_s  # one eval.every span of the run
     full = {}
     if full_eval:
         env = envs.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
-        program = programs.lowered_program(train.make_trainer(cfg, _never_ending(env)),
+        program = programs.lowered_program(trainer.make_trainer(cfg, _never_ending(env)),
                                            ("evaluate", None), like, params, sharding).compile()
         _, full["eval_full_length_s"] = _timed(program, state.agent, state.eval_key)
         per_eval = cfg.eval.every / chunk * learn_s + full["eval_full_length_s"]
@@ -163,7 +179,7 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
         "build_s": round(build_s, 2), "init_s": round(init_s, 3),
         "overlap": overlap, "compile_s": round(compiling.compile_s, 2),
         "compile_wait_s": round(compiling.waited_s, 2), "startup_s": round(startup_s, 2),
-        "programs": compiling.timeline(),
+        "programs": timeline.events,
         "warmup_member_steps_per_s": round(m * cfg.train.warmup / warmup_s, 1),
         "learn_ms_per_step": round(1e3 * learn_s / chunk, 3),
         "eval_s": round(eval_s, 3),
@@ -178,10 +194,10 @@ def measure(cfg: config.Config, chunk: int, trainer: train.Trainer | None = None
     }
 
 
-def _cfg(args, env: str, algo: str, members: int, *extra: str) -> config.Config:
+def _cfg(args, env: str, algo: str, members: int, *extra: str) -> config.Program:
     return config.parse([f"env={env}", f"algo={algo}", f"seeds={members}",
                          f"steps={args.steps}", f"train.warmup={args.warmup}",
-                         f"devices={args.devices}", "out=unused", *extra])
+                         f"devices={args.devices}", "out=unused", *extra]).program
 
 
 def throughput(args) -> None:
@@ -205,10 +221,10 @@ def compile_times(args) -> None:
     results = Results(args.out, args.name or f"compile-{args.env}-{args.algo}", args)
     for members in [int(m) for m in args.members.split(",")]:
         cfg = _cfg(args, args.env, args.algo, members)
-        trainer, sharding, params, like, build_s = _built(cfg)
+        built, sharding, params, like, build_s = _built(cfg)
         for key in programs.in_lowering_order(_program_keys(cfg, args.chunk or cfg.eval.every)):
             started = time.perf_counter()
-            lowered = programs.lowered_program(trainer, key, like, params, sharding)
+            lowered = programs.lowered_program(built, key, like, params, sharding)
             lower_s = time.perf_counter() - started
             started = time.perf_counter()
             lowered.compile()
@@ -228,8 +244,8 @@ def stages(args) -> None:
         if not _within(args.deadline):
             print(f"deadline reached; skipped {stage}")
             continue
-        with make(cfg, env) as (variant_cfg, trainer):
-            row = measure(variant_cfg, args.chunk or 1000, trainer)
+        with make(cfg, env) as (variant_cfg, built):
+            row = measure(variant_cfg, args.chunk or 1000, built)
         results.add({"without": stage, **row})
 
 
@@ -286,26 +302,26 @@ def _first_slots(buffer, key, batch_size, random_pairs=False):
 
 
 STAGES = {
-    "nothing": lambda cfg, env: _Patched([], lambda: (cfg, train.make_trainer(cfg, env))),
+    "nothing": lambda cfg, env: _Patched([], lambda: (cfg, trainer.make_trainer(cfg, env))),
     "env_step": lambda cfg, env: _Patched(
-        [], lambda: (cfg, train.make_trainer(cfg, _frozen_env(env)))),
+        [], lambda: (cfg, trainer.make_trainer(cfg, _frozen_env(env)))),
     "env_reset": lambda cfg, env: _Patched(
-        [], lambda: (cfg, train.make_trainer(cfg, env._replace(
+        [], lambda: (cfg, trainer.make_trainer(cfg, env._replace(
             step=lambda state, action, key: env.advance(state, action))))),
     "buffer_add": lambda cfg, env: _Patched(
         [(replay, "add", lambda buffer, *a: buffer)],
-        lambda: (cfg, train.make_trainer(cfg, env))),
+        lambda: (cfg, trainer.make_trainer(cfg, env))),
     "pair_sampling": lambda cfg, env: _Patched(
-        [(replay, "sample_pairs", _first_slots)], lambda: (cfg, train.make_trainer(cfg, env))),
+        [(replay, "sample_pairs", _first_slots)], lambda: (cfg, trainer.make_trainer(cfg, env))),
     "mixing_discriminator_beta": lambda cfg, env: _Patched(
         [], lambda: (dataclasses.replace(cfg, algo=cfg.learner),
-                     train.make_trainer(dataclasses.replace(cfg, algo=cfg.learner), env))),
+                     trainer.make_trainer(dataclasses.replace(cfg, algo=cfg.learner), env))),
     "loop_free_beta_draw": lambda cfg, env: _Patched(
         [(transitions, "symmetric_beta", lambda key, beta, shape: jax.random.beta(
-            key, beta, beta, shape))], lambda: (cfg, train.make_trainer(cfg, env))),
+            key, beta, beta, shape))], lambda: (cfg, trainer.make_trainer(cfg, env))),
     "agent_updates": lambda cfg, env: _Patched(
-        [(train, "make_agent", _idle_agent(train.make_agent))],
-        lambda: (cfg, train.make_trainer(cfg, env))),
+        [(trainer, "make_agent", _idle_agent(trainer.make_agent))],
+        lambda: (cfg, trainer.make_trainer(cfg, env))),
 }
 
 
@@ -414,7 +430,7 @@ def main() -> None:
     parser.add_argument("--envs", type=int, default=256)
     parser.add_argument("--rollout", type=int, default=1000)
     parser.add_argument("--no-overlap", action="store_true", help="throughput: compile every "
-                        "program before running any (as ctjax.run did before change 8)")
+                        "program before running any")
     parser.add_argument("--deadline", type=float, default=None)
     parser.add_argument("--name", default=None)
     parser.add_argument("--out", type=Path, default=Path("bench-results"))

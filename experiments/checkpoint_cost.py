@@ -21,7 +21,7 @@ import numpy as np
 
 from ctjax import checkpoint, config
 from ctjax.members import expand, member_params
-from ctjax.train import make_trainer
+from ctjax.trainer import make_trainer
 
 
 def _bytes(tree) -> int:
@@ -32,7 +32,7 @@ def main(argv: list[str]) -> None:
     args = dict(a.split("=", 1) for a in argv)
     members, steps = int(args.get("members", 16)), int(args.get("steps", 200_000))
     cfg = config.parse([f"env={args.get('env', 'hopper')}", "algo=sac_ct", f"seeds={members}",
-                        f"steps={steps}", "out=unused"])
+                        f"steps={steps}", "out=unused"]).program
     trainer = make_trainer(cfg)
     state = jax.jit(jax.vmap(trainer.init))(member_params(expand(cfg)))
     rng = np.random.default_rng(0)

@@ -23,21 +23,21 @@ import numpy as np
 
 from bench import _built, provenance, solver_setting
 from ctjax import checkpoint, devices
-from ctjax.config import Config
+from ctjax.config import Program, parse
 from ctjax.members import expand
-from ctjax.run import resumed_config
 
 
-def evaluate_under(run_dir: Path, cfg: Config, setting: tuple[int, int], episodes: int) -> dict:
+def evaluate_under(run_dir: Path, cfg: Program, seed: int, setting: tuple[int, int],
+                   episodes: int) -> dict:
     """The returns ``[members, episodes]`` of the newest checkpoint of ``run_dir`` (whose
     config is ``cfg``) under ``setting``, with its step and members."""
     physics = dataclasses.replace(cfg.physics, iterations=setting[0], ls_iterations=setting[1])
     cfg = dataclasses.replace(cfg, physics=physics,
                               eval=dataclasses.replace(cfg.eval, episodes=episodes))
-    members = expand(cfg)
-    trainer, _, _, like, _ = _built(cfg)
+    members = expand(cfg, seed)
+    built, _, _, like, _ = _built(cfg)
     state, meta = checkpoint.restore(run_dir, like, checkpoint.identity(cfg, len(members), like))
-    out = jax.jit(jax.vmap(trainer.evaluate))(state.agent, state.eval_key)
+    out = jax.jit(jax.vmap(built.evaluate))(state.agent, state.eval_key)
     returns = np.asarray(devices.fetch(out["eval_returns"]))
     return {"step": meta["step"], "returns": returns.astype(np.float64).round(3).tolist(),
             "members": [{"member": m.index, "seed": m.seed, "variant": m.variant}
@@ -51,12 +51,13 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=10)
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args()
-    cfg = resumed_config(args.run_dir, [])
+    resumed = parse([f"resume={args.run_dir}"])
+    cfg, seed = resumed.program, resumed.run.seed
     rows = []
     for text in args.settings.split(","):
         setting = solver_setting(text, cfg.env)
         row = {"setting": text, "iterations": setting[0], "ls_iterations": setting[1],
-               **evaluate_under(args.run_dir, cfg, setting, args.episodes)}
+               **evaluate_under(args.run_dir, cfg, seed, setting, args.episodes)}
         mean = float(np.mean(row["returns"]))
         print(f"{args.run_dir} under {text} {setting}: mean return {mean:.1f}", flush=True)
         rows.append(row)

@@ -34,7 +34,9 @@ def test_a_run_is_pending_until_its_first_checkpoint_and_done_once_summarised(tm
     assert study.status(run_dir) == "stopped"
     (run_dir / "train.csv").write_text("step,member\n5000,0\n10000,0\n")
     assert study.progress(run_dir) == 10000
-    (run_dir / "summary.json").write_text("{}")
+    (run_dir / "summary.json").write_text('{"finished": false}')
+    assert study.status(run_dir) == "stopped"
+    (run_dir / "summary.json").write_text('{"finished": true}')
     assert study.status(run_dir) == "done"
 
 

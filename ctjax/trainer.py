@@ -1,0 +1,182 @@
+"""The compiled training program: one step is act -> env step -> buffer add -> pair sample ->
+mix -> discriminator/beta update -> agent update, run as a ``lax.scan`` and vmapped over members.
+
+The host loop (logs, progress, run directory) lives in :mod:`ctjax.run`.
+
+Structure instead of conditionals, since under vmap a ``lax.cond`` on a batched predicate runs
+both branches: the warm-up of random actions is its own scan,
+and the policy delay is an inner scan of ``policy_delay`` critic steps followed by one actor
+step. Evaluation is a third program, run by the host after every learning chunk on the policy
+and the key the chunk ends with: kept apart, the programs (with the init program, a fourth)
+compile in background threads while earlier phases run (:mod:`ctjax.programs`), and the
+evaluation is compiled once for every chunk length. When no member uses continuous
+transitions, the discriminator and the temperature are left out of the program altogether.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+from typing import Any, Callable, NamedTuple
+
+import jax
+import jax.numpy as jnp
+from flax import struct
+
+from ctjax import buffer as replay
+from ctjax.agent import Agent
+from ctjax.buffer import Buffer, Transition
+from ctjax.config import Program
+from ctjax.envs import Env, EnvState, StepOutput, all_finite, make_env
+from ctjax.evaluate import make_evaluate
+from ctjax.members import MemberParams, uses_mixing
+from ctjax.sac import make_sac
+from ctjax.td3 import make_td3
+from ctjax.transitions import Mixer, MixingState, make_mixer
+
+
+@struct.dataclass
+class TrainState:
+    agent: Any
+    mixing: MixingState
+    buffer: Buffer
+    env: EnvState
+    key: jax.Array  # advanced by one split per stage; subkeys are used once
+    step: jax.Array  # int32 env steps taken
+    eval_key: jax.Array  # split off at the end of each learning chunk for its evaluation
+
+
+class Trainer(NamedTuple):
+    """Pure per-member functions; vmap and jit them (see :func:`compile_members`)."""
+
+    init: Callable[[MemberParams], TrainState]
+    warmup: Callable[[TrainState, MemberParams, int], tuple[TrainState, dict]]
+    learn: Callable[[TrainState, MemberParams, int], tuple[TrainState, dict]]
+    evaluate: Callable[[Any, jax.Array], dict]
+
+
+def make_agent(cfg: Program, obs_size: int, action_size: int) -> Agent:
+    hidden = (cfg.train.hidden_size,) * cfg.train.hidden_layers
+    common = dict(obs_size=obs_size, action_size=action_size, hidden=hidden,
+                  gamma=cfg.train.gamma, tau=cfg.train.tau)
+    if cfg.learner == "sac":
+        return make_sac(lr=cfg.sac.lr, init_alpha=cfg.sac.init_alpha, **common)
+    return make_td3(lr=cfg.td3.lr, policy_delay=cfg.td3.policy_delay,
+                    target_noise=cfg.td3.target_noise, noise_clip=cfg.td3.noise_clip,
+                    explore_noise=cfg.td3.explore_noise, **common)
+
+
+def make_trainer(cfg: Program, env: Env | None = None) -> Trainer:
+    env = env or make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations,
+                          cfg.physics.episode_length)
+    agent = make_agent(cfg, env.obs_size, env.action_size)
+    hidden = (cfg.train.hidden_size,) * cfg.train.hidden_layers
+    mixer: Mixer = make_mixer(env.obs_size, env.action_size, hidden, cfg.ct.disc_lr,
+                              cfg.ct.beta_lr, cfg.ct.beta_min)
+    run_episodes = make_evaluate(env, agent.act, cfg.eval.episodes)
+    capacity = min(cfg.train.buffer_size, cfg.steps)
+    batch_size = cfg.train.batch_size
+    mixing_used = uses_mixing(cfg)
+
+    def init(params: MemberParams) -> TrainState:
+        agent_key, mixing_key, env_key, run_key = jax.random.split(
+            jax.random.PRNGKey(params.seed), 4)
+        return TrainState(agent=agent.init(agent_key),
+                          mixing=mixer.init(mixing_key, params.mixing),
+                          buffer=replay.init(capacity, env.obs_size, env.action_size),
+                          env=env.reset(env_key), key=run_key, step=jnp.zeros((), jnp.int32),
+                          eval_key=jnp.zeros_like(run_key))
+
+    def interact(state: TrainState, action: jax.Array, key: jax.Array):
+        env_state, out = env.step(state.env, action, key)
+        transition = Transition(obs=state.env.obs, action=action, reward=out.reward,
+                                next_obs=out.next_obs,
+                                terminated=out.terminated.astype(jnp.float32))
+        buffer = replay.add(state.buffer, transition, out.ended, out.finite)
+        state = state.replace(env=env_state, buffer=buffer, step=state.step + 1)
+        return state, _episode_metrics(out)
+
+    def warmup_step(state: TrainState, _):
+        key, action_key, reset_key = jax.random.split(state.key, 3)
+        action = jax.random.uniform(action_key, (env.action_size,), minval=-1.0, maxval=1.0)
+        return interact(state.replace(key=key), action, reset_key)
+
+    def critic_step(params: MemberParams, state: TrainState, _):
+        key, action_key, reset_key, sample_key, mix_key, critic_key = jax.random.split(
+            state.key, 6)
+        action = agent.explore(state.agent, state.env.obs, action_key)
+        state, episode_metrics = interact(state.replace(key=key), action, reset_key)
+        first, second, first_ended = replay.sample_pairs(
+            state.buffer, sample_key, batch_size, params.mixing.random_pairs)
+        mixing, batch, mix_metrics = state.mixing, first, {}
+        if mixing_used:  # static: a program of plain SAC/TD3 members has no discriminator
+            mixing, batch, mix_metrics = mixer.update(state.mixing, first, second, first_ended,
+                                                      params.mixing, mix_key)
+        agent_state, critic_metrics = agent.update_critic(state.agent, batch, critic_key)
+        state = state.replace(agent=agent_state, mixing=mixing)
+        return state, (batch, {**episode_metrics, **mix_metrics, **critic_metrics})
+
+    def learn_step(params: MemberParams, state: TrainState, _):
+        state, (batches, metrics) = jax.lax.scan(
+            partial(critic_step, params), state, length=agent.policy_delay)
+        key, actor_key = jax.random.split(state.key)
+        last_batch = jax.tree.map(lambda x: x[-1], batches)
+        agent_state, actor_metrics = agent.update_actor(state.agent, last_batch, actor_key)
+        metrics = {**jax.tree.map(jnp.mean, metrics), **actor_metrics,
+                   "episodes": metrics["episodes"].sum(),
+                   "return_sum": metrics["return_sum"].sum()}
+        return state.replace(agent=agent_state, key=key), metrics
+
+    def warmup(state: TrainState, params: MemberParams, length: int):
+        del params
+        state, metrics = jax.lax.scan(warmup_step, state, length=length)
+        return state, _summarise(metrics, state)
+
+    def learn(state: TrainState, params: MemberParams, length: int):
+        """``length`` env steps of learning (a multiple of the policy delay)."""
+        state, metrics = jax.lax.scan(partial(learn_step, params), state,
+                                      length=length // agent.policy_delay)
+        key, eval_key = jax.random.split(state.key)
+        return state.replace(key=key, eval_key=eval_key), _summarise(metrics, state)
+
+    def evaluate(agent_state: Any, eval_key: jax.Array) -> dict:
+        """``eval.episodes`` deterministic episodes of the policy in ``agent_state`` (a
+        chunk's ``state.agent``, with its ``state.eval_key``): ``eval_returns`` [episodes].
+        It reads no other part of the state, so that the run may evaluate a copy of the
+        policy while the next chunk, which donates the state, runs."""
+        return {"eval_returns": run_episodes(agent_state, eval_key)}
+
+    return Trainer(init=init, warmup=warmup, learn=learn, evaluate=evaluate)
+
+
+def diverged(state: TrainState) -> jax.Array:
+    """Whether any parameter of the agent or the discriminator is non-finite (one member)."""
+    return ~all_finite(state.agent, state.mixing)
+
+
+def _episode_metrics(out: StepOutput) -> dict:
+    return {"episodes": out.ended.astype(jnp.int32), "return_sum": out.episode_return}
+
+
+def _summarise(metrics: dict, state: TrainState) -> dict:
+    """Chunk means of the step metrics, episode counts summed, and running env counters."""
+    summary = {k: jnp.mean(v) for k, v in metrics.items() if k not in ("episodes", "return_sum")}
+    episodes = metrics["episodes"].sum()
+    summary["episodes"] = episodes
+    summary["train_return"] = jnp.where(
+        episodes > 0, metrics["return_sum"].sum() / jnp.maximum(episodes, 1), jnp.nan)
+    summary["nonfinite"] = state.env.nonfinite
+    summary["diverged"] = diverged(state)
+    summary["step"] = state.step
+    return summary
+
+
+def compile_members(fn: Callable, length: int | None = None,
+                    sharding: jax.sharding.Sharding | None = None) -> Callable:
+    """``jit(vmap(fn))`` over the leading member axis of (state, params); donates the state.
+    With ``sharding`` (see :mod:`ctjax.devices`) every input and output is split by member."""
+    body = fn if length is None else partial(fn, length=length)
+    if sharding is None:
+        return jax.jit(jax.vmap(body), donate_argnums=0)
+    return jax.jit(jax.vmap(body), donate_argnums=0, in_shardings=(sharding, sharding),
+                   out_shardings=sharding)
+
