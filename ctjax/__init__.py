@@ -2,10 +2,14 @@
 tasks, many seeds and variants in one compiled JAX program.
 
     import ctjax
-    cfg = ctjax.Config.parse(["env=hopper", "algo=sac_ct", "seeds=4", "steps=20000"])
-    run_dir = ctjax.run(cfg)                # writes the run directory, returns its path
-    logs = ctjax.load_run(run_dir)          # evaluations and training rows as arrays
-    logs.evals["sac_ct"][20000]             # each seed's return at step 20000
+
+    cfg = ctjax.Config.parse(["env=hopper", "algo=sac_ct", "seeds=2", "steps=20000"])
+    run_dir = ctjax.run(cfg)                # trains; returns the run directory
+    logs = ctjax.load_run(run_dir)          # eval.csv and train.csv as arrays
+    print(logs.scores("sac_ct"))            # each seed's return at the end of the run
+
+``ctjax.run(cfg, progress)`` reports progress through ``progress(step, info)`` (see
+:mod:`ctjax.runner`); the command line, ``python -m ctjax.train``, is a thin shell around it.
 """
 
 from ctjax.config import Config, ConfigError

@@ -116,8 +116,8 @@ class CheckpointConfig:
 class Program:
     """What the compiled programs depend on: a run with the same Program reuses them."""
 
-    env: str = option("hopper", "hopper, walker (walker2d), ant, cheetah (halfcheetah)")
-    algo: str = option("sac_ct", "sac, sac_ct, td3, td3_ct")
+    env: str = option("hopper", "the task; walker2d and halfcheetah name walker and cheetah")
+    algo: str = option("sac_ct", "the learner, and _ct for continuous transitions")
     seeds: int = option(1, "members per variant")
     steps: int = option(200_000, "env steps per member, warm-up included")
     devices: int = option(0, "devices the members are sharded over; 0: all")
@@ -484,6 +484,12 @@ def flatten(config: Config) -> dict:
     program = {key: _get(config.program, key) for key in PROGRAM_LEAVES}
     run = {key: _get(config.run, key) for key in RUN_LEAVES if key not in INVOCATION}
     return {**program, "variants": list(config.program.variants), **run}
+
+
+def changed(config: Config) -> dict:
+    """The saved keys whose values differ from what the same env gets by default."""
+    base = flatten(_parse([f"env={config.program.env}", f"out={config.run.out}"]))
+    return {key: value for key, value in flatten(config).items() if base.get(key) != value}
 
 
 def _get(cfg, dotted: str):

@@ -53,12 +53,25 @@ class Console:
             return
         if event == "start":
             self.members = info["members"]
-            flat = configuration.flatten(self.cfg)
-            print("ctjax: resolved config\n" + "\n".join(f"  {k}={v}" for k, v in flat.items()))
+            program = self.cfg.program
+            variants = len(program.variants)
+            print(f"ctjax: {program.env}, {_count(info['members'], 'member')} ("
+                  f"{_count(variants, 'variant')} x {_count(program.seeds, 'seed')}), "
+                  f"{program.steps} steps each")
+            changed = configuration.changed(self.cfg)
+            changed.pop("out", None)
+            if variants > 1:  # the variants name their algos
+                changed.pop("algo", None)
+            elif changed.get("variants") == [program.algo]:
+                changed.pop("variants")
+            if changed:
+                print("ctjax: settings other than the defaults: " + " ".join(
+                    configuration.as_override(k, v) for k, v in changed.items()))
             if info["compiling"]:
                 names = ", ".join(_program_name(key) for key in info["compiling"])
                 print(f"ctjax: compiling {names}; each phase starts once its program is ready")
-            print(f"ctjax: writing to {info['out']}", flush=True)
+            print(f"ctjax: writing to {info['out']} (every setting: config.json there)",
+                  flush=True)
         elif event == "learning":
             total = self.members * self.cfg.program.steps
             self.bar = tqdm(total=total, initial=self.members * step, unit="member-step",
@@ -87,6 +100,10 @@ class Console:
                       f"compile {timing['compile_s']:.1f} s (waited "
                       f"{timing['compile_wait_s']:.1f} s), "
                       f"{timing['member_steps_per_s']:.0f} member-steps/s; wrote {out}")
+
+
+def _count(number: int, noun: str) -> str:
+    return f"{number} {noun}{'s' * (number != 1)}"
 
 
 def _program_name(key: tuple) -> str:

@@ -1,7 +1,7 @@
 """The compiled training program: one step is act -> env step -> buffer add -> pair sample ->
 mix -> discriminator/beta update -> agent update, run as a ``lax.scan`` and vmapped over members.
 
-The host loop (logs, progress, run directory) lives in :mod:`ctjax.run`.
+The host loop (logs, progress, run directory) lives in :mod:`ctjax.runner`.
 
 Structure instead of conditionals, since under vmap a ``lax.cond`` on a batched predicate runs
 both branches: the warm-up of random actions is its own scan,

@@ -9,15 +9,14 @@ import jax
 import jax.numpy as jnp
 import pytest
 
-from ctjax import train
+from ctjax import runner, trainer
+from ctjax.train import main
 from ctjax.envs import Env, EnvState, StepOutput, autoreset
 
 # Tests run few steps, so XLA's CPU backend need not optimise much: optimisation level 0, and
-# fusions compiled by the older loop emitters. A fresh tiny hopper run (2 cores, jax 0.10)
-# compiled in 103 s at level 0 and then ran 13 member-steps/s; with the older emitters too, in
-# 61 s and at 291 member-steps/s (at the default level with them, 113 s and 351). Set before
-# any backend starts; subprocesses of the tests inherit it. XLA stops at a flag it does not
-# know, so a jax that drops either fails here first.
+# fusions compiled by the older loop emitters, which compile MJX several times faster and run
+# it faster too. Set before any backend starts; subprocesses of the tests inherit it. XLA stops
+# at a flag it does not know, so a jax that drops either fails here first.
 OLDER_FUSION_EMITTERS = "--xla_cpu_use_fusion_emitters=false"
 os.environ["XLA_FLAGS"] = " ".join(filter(None, [os.environ.get("XLA_FLAGS"),
                                                  "--xla_backend_optimization_level=0",
@@ -30,9 +29,8 @@ jax.config.update("jax_compilation_cache_dir", CACHE)
 jax.config.update("jax_persistent_cache_min_compile_time_secs", 1.0)
 jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
 
-# The settings of every tiny end-to-end run: small networks, a short warm-up and two chunks.
-# Episodes are cut at 20 steps: at level 0 with the newer emitters an MJX step cost about 50 ms,
-# and an evaluation of a barely trained policy ran about 60 steps (3.5 s, 7 s of a 13 s run).
+# The settings of every tiny end-to-end run: small networks, a short warm-up, two learning
+# chunks, and episodes cut at 20 steps so that evaluating a barely trained policy stays cheap.
 TINY = ["steps=120", "train.warmup=40", "eval.every=40", "train.batch_size=16",
         "train.hidden_size=16", "eval.episodes=2", "physics.episode_length=20"]
 
@@ -65,19 +63,26 @@ def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7) ->
 
 
 def toy_trainer(cfg):
-    """``train.make_trainer`` on the toy env, for programs without MJX; patched over
-    ``run.make_trainer``, a whole run's."""
-    return train.make_trainer(cfg, env=toy_env())
+    """``trainer.make_trainer`` on the toy env, for programs without MJX."""
+    return trainer.make_trainer(cfg, env=toy_env())
+
+
+@pytest.fixture
+def toy_runs(monkeypatch):
+    """Whole runs on the toy env: ``runner.make_trainer`` patched, its program cache emptied
+    before and after so that no MJX program is reused for the toy env or the other way."""
+    runner._programs.cache_clear()
+    monkeypatch.setattr(runner, "make_trainer", toy_trainer)
+    yield
+    runner._programs.cache_clear()
 
 
 @pytest.fixture(scope="session")
 def hopper_run(tmp_path_factory):
     """One finished tiny run (hopper, sac_ct, seeds=2, seed=0), checkpointed every chunk."""
-    from ctjax import run
-
     out = tmp_path_factory.mktemp("hopper") / "run"
     argv = [*TINY, "env=hopper", "algo=sac_ct", "seeds=2", "checkpoint.every=40", f"out={out}"]
-    assert run.main(argv) == 0
+    assert main(argv) == 0
     return out, argv
 
 

@@ -14,19 +14,20 @@ from pathlib import Path
 import jax
 import numpy as np
 
-from ctjax import config, programs, run
+from ctjax import config, programs, runner
 from ctjax.members import expand
+from ctjax.train import main as train
 from tests.conftest import TINY, toy_trainer
 
-run.make_trainer = toy_trainer
+runner.make_trainer = toy_trainer
 
 
 def initial_states_identical(argv: list[str]) -> bool:
     states = []
     for count in (1, 4):
         cfg = config.parse([*argv, f"devices={count}"])
-        members = expand(cfg)
-        trainer, sharding, _ = run._programs(cfg, len(members))
+        members = expand(cfg.program, cfg.run.seed)
+        trainer, sharding, _ = runner._programs(cfg.program, len(members))
         params, _ = programs.placed(trainer, members, sharding)
         state = programs.lowered_program(trainer, ("init", None), None, params, sharding).compile()(
             params)
@@ -39,12 +40,12 @@ def main(out: Path) -> None:
     argv = [*TINY, "algo=sac_ct", "seeds=4", "checkpoint.every=40"]
     report = {"devices": jax.device_count(), "initial_identical": initial_states_identical(argv)}
     for name, extra in [("one", ["devices=1"]), ("four", ["devices=4"])]:
-        assert run.main([*argv, *extra, f"out={out / name}"]) == 0
-    assert run.main([*argv, "devices=4", "stop_after=80", f"out={out / 'moved'}"]) == 0
-    assert run.main([f"resume={out / 'moved'}", "devices=2"]) == 0
+        assert train([*argv, *extra, f"out={out / name}"]) == 0
+    assert train([*argv, "devices=4", "stop_after=80", f"out={out / 'moved'}"]) == 0
+    assert train([f"resume={out / 'moved'}", "devices=2"]) == 0
     errors = io.StringIO()
     with contextlib.redirect_stderr(errors):
-        report["uneven_exit"] = run.main([*argv, "seeds=3", "devices=4", f"out={out / 'uneven'}"])
+        report["uneven_exit"] = train([*argv, "seeds=3", "devices=4", f"out={out / 'uneven'}"])
     report["uneven_error"] = errors.getvalue()
     report["uneven_wrote"] = (out / "uneven").exists()
     (out / "report.json").write_text(json.dumps(report))

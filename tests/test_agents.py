@@ -9,7 +9,7 @@ from ctjax.buffer import Transition
 from ctjax.members import expand, member_params
 from ctjax.sac import make_sac
 from ctjax.td3 import make_td3
-from ctjax.train import compile_members
+from ctjax.trainer import compile_members
 from tests import reference
 from tests.conftest import toy_trainer
 
@@ -44,7 +44,14 @@ def test_sac_critic_target_and_loss_match_numpy():
     q = reference.twin_q(s.critic, b.obs, b.action)
     expected = ((q - target) ** 2).mean(axis=1).sum()
     np.testing.assert_allclose(float(metrics["critic_loss"]), expected, rtol=1e-4)
-    assert target[2] == b.reward[2]  # a terminal transition does not bootstrap
+
+    def loss_with_next_obs(row, next_obs):
+        moved = batch.replace(next_obs=batch.next_obs.at[row].set(next_obs))
+        return float(agent.update_critic(state, moved, key)[1]["critic_loss"])
+
+    far = jnp.array([3.0, -3.0, 3.0])
+    assert loss_with_next_obs(2, far) == float(metrics["critic_loss"])  # terminal: no bootstrap
+    assert loss_with_next_obs(0, far) != float(metrics["critic_loss"])
 
     moved = jax.tree.map(lambda t, o: (1 - TAU) * t + TAU * o, state.target_critic,
                          new_state.critic)
@@ -105,8 +112,8 @@ def _learned(argv: list[str], learn_steps: int = 12):
     """Toy-env state and metrics after a 12-step warm-up and ``learn_steps`` of learning."""
     cfg = config.parse([*argv, "steps=24", "train.warmup=12", "train.batch_size=8",
                         "train.hidden_size=8", "eval.every=12", "eval.episodes=1", "out=unused"])
-    trainer = toy_trainer(cfg)
-    params = member_params(expand(cfg))
+    trainer = toy_trainer(cfg.program)
+    params = member_params(expand(cfg.program, cfg.run.seed))
     state = jax.jit(jax.vmap(trainer.init))(params)
     state, _ = compile_members(trainer.warmup, 12)(state, params)
     return compile_members(trainer.learn, learn_steps)(state, params)

@@ -12,15 +12,16 @@ from ctjax.members import expand, member_params
 def test_aliases_and_solver_defaults_are_resolved_once():
     ant = config.parse(["env=ant", "out=x"])
     cheetah = config.parse(["env=halfcheetah", "out=x", "physics.ls_iterations=9"])
-    assert (ant.env, ant.physics.iterations, ant.physics.ls_iterations) == ("ant", 1, 4)
-    assert (cheetah.env, cheetah.physics.iterations, cheetah.physics.ls_iterations) == (
+    assert (ant.program.env, ant.program.physics.iterations, ant.program.physics.ls_iterations) == ("ant", 1, 4)
+    assert (cheetah.program.env, cheetah.program.physics.iterations,
+            cheetah.program.physics.ls_iterations) == (
         "cheetah", 2, 9)
 
 
 def test_sweeps_make_variants_times_seeds_members():
     cfg = config.parse(["sweep.algo=[sac,sac_ct]", "sweep.ct.tolerance=[0.05,0.1]", "seeds=3",
                         "seed=10", "out=x"])
-    members = expand(cfg)
+    members = expand(cfg.program, cfg.run.seed)
     assert [m.variant for m in members[::3]] == [
         "sac[ct.tolerance=0.05]", "sac[ct.tolerance=0.1]",
         "sac_ct[ct.tolerance=0.05]", "sac_ct[ct.tolerance=0.1]"]
@@ -33,7 +34,7 @@ def test_sweeps_make_variants_times_seeds_members():
 def test_ablation_settings_become_member_flags():
     cfg = config.parse(["sweep.ct.pairs=[consecutive,random]", "sweep.ct.ratio=[beta,uniform]",
                         "ct.tune_beta=false", "ct.beta=0.3", "out=x"])
-    params = member_params(expand(cfg))
+    params = member_params(expand(cfg.program, cfg.run.seed))
     np.testing.assert_array_equal(params.mixing.random_pairs, [False, False, True, True])
     np.testing.assert_array_equal(params.mixing.uniform_ratio, [False, True, False, True])
     assert not params.mixing.tune_beta.any() and np.allclose(params.mixing.beta, 0.3)
@@ -43,15 +44,15 @@ def test_flattened_config_lists_every_key_and_the_swept_variants():
     flat = config.flatten(config.parse(["sweep.ct.beta=[0.3,0.7]", "out=x"]))
     assert flat["variants"] == ["sac_ct[ct.beta=0.3]", "sac_ct[ct.beta=0.7]"]
     assert flat["train.batch_size"] == 256
-    assert set(config.LEAVES) <= set(flat)
+    assert set(flat) == set(config.LEAVES) - set(config.INVOCATION) | {"variants"}
 
 
 def test_listed_variants_keep_their_order_and_settings():
     cfg = config.parse(["variants=[sac,sac_ct[ct.tune_beta=false,ct.beta=0.3],"
                         "sac_ct[ct.pairs=random]]", "seeds=2", "out=x"])
-    assert cfg.variants == ("sac", "sac_ct[ct.tune_beta=false ct.beta=0.3]",
+    assert cfg.program.variants == ("sac", "sac_ct[ct.tune_beta=false ct.beta=0.3]",
                             "sac_ct[ct.pairs=random]")
-    params = member_params(expand(cfg))
+    params = member_params(expand(cfg.program, cfg.run.seed))
     np.testing.assert_array_equal(params.mixing.enabled, [False] * 2 + [True] * 4)
     np.testing.assert_array_equal(params.mixing.tune_beta, [True] * 2 + [False] * 2 + [True] * 2)
     np.testing.assert_allclose(params.mixing.beta, [1.0] * 2 + [0.3] * 2 + [1.0] * 2)
@@ -59,10 +60,8 @@ def test_listed_variants_keep_their_order_and_settings():
 
 
 def test_variants_survive_the_saved_config():
-    from ctjax.run import _as_override
-
     cfg = config.parse(["variants=[td3,td3_ct[ct.ratio=uniform ct.tolerance=0.2]]", "out=x"])
-    again = config.parse([_as_override(k, v) for k, v in config.flatten(cfg).items()])
+    again = config.parse([config.as_override(k, v) for k, v in config.flatten(cfg).items()])
     assert again == cfg
 
 
@@ -89,8 +88,34 @@ def test_evaluations_fall_on_multiples_of_every_from_step_zero_and_close_with_th
         warmup, steps, every, window, expected):
     cfg = config.parse([f"train.warmup={warmup}", f"steps={steps}", f"eval.every={every}",
                         f"eval.final_window={window}", "eval.final_every=500", "out=x"])
-    assert config.evaluation_steps(cfg) == expected
-    segments = config.schedule(cfg)
+    assert config.evaluation_steps(cfg.program) == expected
+    segments = config.schedule(cfg.program)
     assert segments[0] == ("warmup", warmup, warmup)
     assert [end for _, _, end in segments[1:]] == expected
     assert sum(length for _, length, _ in segments) == steps
+
+
+def test_what_only_the_run_uses_leaves_the_program_unchanged():
+    base = ["env=ant", "seeds=2", "steps=20000"]
+    program = config.parse([*base, "out=a"]).program
+    for run_only in (["out=b"], ["out=a", "seed=7"], ["out=a", "checkpoint.every=1000"],
+                     ["out=a", "stop_after=5000", "time_limit=60"]):
+        assert config.parse([*base, *run_only]).program == program
+    for shaping in (["seeds=3"], ["ct.tolerance=0.2"], ["train.batch_size=128"]):
+        assert config.parse([*base, "out=a", *shaping]).program != program
+
+
+def test_the_saved_config_leaves_out_how_one_call_ran():
+    flat = config.flatten(config.parse(["out=x", "stop_after=100", "time_limit=5", "seed=3"]))
+    assert flat["seed"] == 3 and flat["out"] == "x"
+    assert not {"stop_after", "time_limit", "resume"} & set(flat)
+
+
+@pytest.mark.parametrize("key, near", [("lr", "sac.lr, td3.lr"), ("tolerance", "ct.tolerance"),
+                                       ("trian.warmup", "train.warmup"), ("xyz", None)])
+def test_an_unknown_key_names_the_nearest_keys(key, near):
+    with pytest.raises(config.ConfigError) as error:
+        config.parse([f"{key}=1", "out=x"])
+    message = str(error.value)
+    assert message.startswith(f"unknown key {key!r}") and "--help" in message
+    assert (f"did you mean {near}" in message) if near else "did you mean" not in message

@@ -26,3 +26,13 @@ def test_notebook_runs_and_shows_the_table_and_figures(name, mode, monkeypatch):
     assert tables and all("hopper" in table for table in tables)
     if mode == "smoke":
         assert any("hopper-" in o.get("data", {}).get("text/plain", "") for o in outputs)
+
+
+def test_the_run_reading_notebook_plots_a_committed_run_and_its_scores():
+    notebook = nbformat.read(NOTEBOOKS / "read_a_run.ipynb", as_version=4)
+    NotebookClient(notebook, timeout=300, kernel_name="python3",
+                   resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+    outputs = [o for cell in notebook.cells if cell.cell_type == "code" for o in cell.outputs]
+    assert not [o for o in outputs if o.output_type == "error"]
+    assert any("image/png" in o.get("data", {}) for o in outputs)
+    assert "sac_ct" in outputs[-1]["data"]["text/plain"]

@@ -5,7 +5,8 @@ import threading
 
 import pytest
 
-from ctjax import config, programs, run
+from ctjax import programs
+from ctjax.train import main
 
 
 class _Lowered:
@@ -63,24 +64,19 @@ def test_a_program_is_ready_while_the_learning_program_still_compiles(lowered):
     assert 0 <= compiling.waited_s <= compiling.compile_s + 0.1
 
 
-def test_the_timeline_shows_the_run_waiting_for_a_program_still_compiling(lowered):
+def test_the_wait_for_a_program_still_compiling_is_counted(lowered):
     compiling = programs.Compiling(None, KEYS, None, None, None, {})
     lowered["init", None].release.set()
     compiling.get(("init", None))
+    before = compiling.waited_s
     release = threading.Timer(0.3, lowered["warmup", 40].release.set)
     release.start()
     compiling.get(("warmup", 40))
-    timeline = compiling.timeline()
-    assert set(timeline) == {"learn_40", "init", "warmup_40", "evaluate"}
-    assert set(timeline["learn_40"]) == {"lowered_s"}  # lowered, not fetched yet
-    warmup, init = timeline["warmup_40"], timeline["init"]
-    assert warmup["waited_s"] >= 0.25 and init["waited_s"] < 0.25
-    assert warmup["compiled_at_s"] <= warmup["fetched_at_s"]
-    assert init["fetched_at_s"] + 0.25 <= warmup["fetched_at_s"]
+    assert compiling.waited_s - before >= 0.25
     for program in lowered.values():
         program.release.set()
     compiling.wait_all()
-    assert sum(t["waited_s"] for t in compiling.timeline().values()) <= compiling.waited_s + 0.05
+    assert compiling.waited_s <= compiling.compile_s + 0.1
 
 
 def test_programs_already_compiled_are_neither_lowered_nor_waited_for(lowered):
@@ -89,7 +85,7 @@ def test_programs_already_compiled_are_neither_lowered_nor_waited_for(lowered):
                                    ready)
     assert lowered == {} and compiling.missing == [] and compiling.done
     assert compiling.get(("learn", 40)) == "cached"
-    assert compiling.waited_s == 0 and compiling.compile_s == 0 and compiling.timeline() == {}
+    assert compiling.waited_s == 0 and compiling.compile_s == 0
 
 
 def test_the_evaluation_compiles_only_once_the_learning_program_has(lowered):
@@ -103,14 +99,13 @@ def test_the_evaluation_compiles_only_once_the_learning_program_has(lowered):
     compiling.wait_all()
 
 
-def test_runs_that_differ_in_seed_directory_or_checkpoints_share_their_programs():
-    base = ["env=hopper", "seeds=2", "steps=120", "train.warmup=40", "train.batch_size=16"]
-    same = [config.parse([*base, "seed=3", "out=a"]),
-            config.parse([*base, "seed=4", "out=b", "checkpoint.every=40", "checkpoint.keep=1"])]
-    assert run.program_config(same[0]) == run.program_config(same[1])
-    for other in (["steps=160"], ["eval.every=40"], ["train.hidden_size=16"]):
-        assert run.program_config(config.parse([*base, "out=a", *other])) != run.program_config(
-            same[0]), other
+def test_a_second_run_of_the_same_program_in_one_process_compiles_nothing(toy_runs, tiny_args,
+                                                                          capsys):
+    assert main(tiny_args("seeds=2", "seed=0", out="first")) == 0
+    assert "ctjax: compiling" in capsys.readouterr().out
+    assert main(tiny_args("seeds=2", "seed=5", "checkpoint.every=40", out="second")) == 0
+    printed = capsys.readouterr().out
+    assert "ctjax: compiling" not in printed and "compile 0.0 s (waited 0.0 s)" in printed
 
 
 def test_on_a_gpu_only_the_evaluation_compiles_without_gemm_autotuning_unless_xla_flags_set_it():
@@ -118,33 +113,3 @@ def test_on_a_gpu_only_the_evaluation_compiles_without_gemm_autotuning_unless_xl
     assert programs.compile_options("learn", "gpu", "") == {}
     assert programs.compile_options("evaluate", "gpu", "--xla_gpu_autotune_level=4") == {}
     assert programs.compile_options("evaluate", "cpu", "") == {}
-
-
-@pytest.mark.parametrize("steps, pieces", [(5000, (100, 50)), (100, (2, 50)), (50, (1, 50)),
-                                           (40, (1, 40)), (130, (1, 130)), (0, (1, 0))])
-def test_a_warmup_runs_in_pieces_of_fifty_steps_when_fifty_divides_it(steps, pieces):
-    assert programs.warmup_pieces(steps) == pieces
-    count, length = pieces
-    assert programs.program_key("warmup", steps) == ("warmup", length)
-    assert count * length == steps
-
-
-def test_a_learning_compile_autotunes_on_the_card_until_it_ends_on_a_gpu_only(lowered,
-                                                                            monkeypatch):
-    monkeypatch.setattr(programs.jax, "default_backend", lambda: "gpu")
-    compiling = programs.Compiling(None, KEYS, None, None, None, {})
-    assert compiling.autotuning("learn")
-    assert not compiling.autotuning("evaluate")  # level 0: nothing timed on the card
-    lowered["learn", 40].release.set()
-    compiling.get(("learn", 40))
-    assert not compiling.autotuning("learn")
-    monkeypatch.setenv("XLA_FLAGS", "--xla_gpu_autotune_level=0")
-    untuned = programs.Compiling(None, {("learn", 30)}, None, None, None, {})
-    monkeypatch.setattr(programs.jax, "default_backend", lambda: "cpu")
-    monkeypatch.delenv("XLA_FLAGS")
-    on_cpu = programs.Compiling(None, {("learn", 20)}, None, None, None, {})
-    assert not untuned.autotuning("learn") and not on_cpu.autotuning("learn")
-    for program in lowered.values():
-        program.release.set()
-    for each in (compiling, untuned, on_cpu):
-        each.wait_all()

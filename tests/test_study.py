@@ -15,8 +15,8 @@ RESULTS = Path(__file__).resolve().parents[1] / "experiments" / "results" / "pap
 def test_the_study_holds_nine_sac_and_two_td3_variants_per_env():
     planned = study.runs(seeds=10)
     assert [r.name for r in planned] == [f"{e}-{l}" for l in ("sac", "td3") for e in study.ENVS]
-    sac = config.parse([*planned[0].argv, "out=x"])
-    td3 = config.parse([*planned[-1].argv, "out=x"])
+    sac = config.parse([*planned[0].argv, "out=x"]).program
+    td3 = config.parse([*planned[-1].argv, "out=x"]).program
     assert len(sac.variants) == 9 and sac.variants[:2] == ("sac", "sac_ct")
     assert "sac_ct[ct.tune_beta=false ct.beta=0.3]" in sac.variants
     assert td3.variants == ("td3", "td3_ct") and td3.learner == "td3"
