@@ -27,6 +27,8 @@ from ctjax.solver import SOLVER_DEFAULTS
 
 ENV_ALIASES = {"hopper": "hopper", "walker": "walker", "walker2d": "walker", "ant": "ant",
                "cheetah": "cheetah", "halfcheetah": "cheetah"}
+# The Gymnasium family (ctjax/gym_tasks.py): gym/hopper, gym/walker2d, ...
+ENV_ALIASES.update({f"gym/{alias}": f"gym/{name}" for alias, name in ENV_ALIASES.items()})
 # algo -> (learner, continuous transitions on)
 ALGOS = {"sac": ("sac", False), "sac_ct": ("sac", True), "td3": ("td3", False),
          "td3_ct": ("td3", True)}
@@ -116,7 +118,8 @@ class CheckpointConfig:
 class Program:
     """What the compiled programs depend on: a run with the same Program reuses them."""
 
-    env: str = option("hopper", "the task; walker2d and halfcheetah name walker and cheetah")
+    env: str = option("hopper", "the task: Brax's MJX port, or gym/NAME for Gymnasium's v4 "
+                      "task on MJX; walker2d and halfcheetah name walker and cheetah")
     algo: str = option("sac_ct", "the learner, and _ct for continuous transitions")
     seeds: int = option(1, "members per variant")
     steps: int = option(200_000, "env steps per member, warm-up included")
@@ -336,7 +339,8 @@ def _parse(argv: list[str]) -> Config:
     values["env"] = ENV_ALIASES[values.get("env", "hopper")]
     if values.get("out") is None:
         stamp = time.strftime("%Y%m%d-%H%M%S")
-        values["out"] = f"runs/{values['env']}-{values.get('algo', 'sac_ct')}-{stamp}"
+        env = values["env"].replace("/", "-")
+        values["out"] = f"runs/{env}-{values.get('algo', 'sac_ct')}-{stamp}"
     default_iterations, default_ls = SOLVER_DEFAULTS[values["env"]]
     if values.get("physics.iterations") is None:
         values["physics.iterations"] = default_iterations

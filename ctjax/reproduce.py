@@ -2,6 +2,7 @@
 
     python -m ctjax.reproduce table1 out=runs/paper seeds=10          # every run, or the rest
     python -m ctjax.reproduce table1 out=runs/paper envs=hopper,ant learners=sac time_limit=540
+    python -m ctjax.reproduce table1 out=runs/gym envs=gym/hopper,gym/ant learners=sac
     python -m ctjax.reproduce report runs/paper                        # no GPU needed
 
 ``table1`` writes ``manifest.json`` in ``out`` and runs each run of :mod:`ctjax.study` as its
@@ -47,8 +48,10 @@ def _split(argv: list[str]) -> tuple[dict, tuple[str, ...]]:
     return own, tuple(extra)
 
 
-def _names(own: dict, key: str, allowed: tuple[str, ...]) -> tuple[str, ...]:
-    names = tuple(n for n in own.get(key, ",".join(allowed)).split(",") if n)
+def _names(own: dict, key: str, default: tuple[str, ...],
+           allowed: tuple[str, ...] | None = None) -> tuple[str, ...]:
+    allowed = allowed or default
+    names = tuple(n for n in own.get(key, ",".join(default)).split(",") if n)
     unknown = [n for n in names if n not in allowed]
     if unknown or not names:
         raise ConfigError(f"{key}={own.get(key)!r} is not allowed; allowed: a comma-separated "
@@ -172,7 +175,7 @@ def table1(argv: list[str]) -> int:
     if "out" not in own:
         raise ConfigError("out= is required; e.g. out=runs/paper")
     out = Path(own["out"])
-    envs = _names(own, "envs", study.ENVS)
+    envs = _names(own, "envs", study.ENVS, study.ENVS + study.GYM_ENVS)
     learners = _names(own, "learners", study.LEARNERS)
     seeds = _number(own, "seeds", int, 10)
     time_limit = _number(own, "time_limit", float, None)

@@ -8,4 +8,8 @@ and sent cheetah non-finite, and hopper policies trained at (1, 4) returned less
 than those trained at (2, 6).
 """
 
-SOLVER_DEFAULTS = {"hopper": (2, 6), "walker": (2, 6), "cheetah": (2, 6), "ant": (1, 4)}
+SOLVER_DEFAULTS = {"hopper": (2, 6), "walker": (2, 6), "cheetah": (2, 6), "ant": (1, 4),
+                   # Gymnasium's models as they ship (MuJoCo's defaults: none of the XMLs sets
+                   # them); what cheaper settings cost in fidelity is not measured yet.
+                   "gym/hopper": (100, 50), "gym/walker": (100, 50), "gym/cheetah": (100, 50),
+                   "gym/ant": (100, 50)}

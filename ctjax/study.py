@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 ENVS = ("cheetah", "walker", "hopper", "ant")
+GYM_ENVS = tuple(f"gym/{env}" for env in ENVS)  # Gymnasium's v4 tasks on MJX
 LEARNERS = ("sac", "td3")
 BASE = {"sac": "sac", "td3": "td3"}
 # The main c.t. variant of each learner; the paper's Table I row "+c.t." (tolerance m = 0.1).
@@ -34,7 +35,7 @@ PROTOCOL = ("steps=200000", "eval.every=5000", "eval.episodes=10", "eval.final_w
 
 @dataclass(frozen=True)
 class StudyRun:
-    name: str  # <env>-<learner>, also its directory in the study
+    name: str  # <env>-<learner> (gym/hopper: gym-hopper), also its directory in the study
     env: str
     learner: str
     argv: tuple[str, ...]  # the training overrides, without out=
@@ -48,7 +49,7 @@ def runs(envs=ENVS, learners=LEARNERS, seeds: int = 10, extra: tuple[str, ...] =
         for env in envs:
             variants = ",".join(label.replace(" ", ",") for label in VARIANTS[learner])
             argv = (f"env={env}", f"variants=[{variants}]", f"seeds={seeds}", *PROTOCOL, *extra)
-            out.append(StudyRun(f"{env}-{learner}", env, learner, argv))
+            out.append(StudyRun(f"{env.replace('/', '-')}-{learner}", env, learner, argv))
     return out
 
 
@@ -96,7 +97,8 @@ def read_manifest(out: Path) -> list[StudyRun]:
     saved = json.loads((out / "manifest.json").read_text())
     planned = []
     for entry in saved["runs"]:
-        env, learner = entry["name"].rsplit("-", 1)
+        learner = entry["name"].rsplit("-", 1)[1]
+        env = next(arg.split("=", 1)[1] for arg in entry["argv"] if arg.startswith("env="))
         planned.append(StudyRun(entry["name"], env, learner, tuple(entry["argv"])))
     return planned
 

@@ -26,7 +26,8 @@ from ctjax import buffer as replay
 from ctjax.agent import Agent
 from ctjax.buffer import Buffer, Transition
 from ctjax.config import Program
-from ctjax.envs import Env, EnvState, StepOutput, all_finite, make_env
+from ctjax.envs import Env, EnvState, StepOutput, all_finite
+from ctjax.tasks import make_env
 from ctjax.evaluate import make_evaluate
 from ctjax.members import MemberParams, uses_mixing
 from ctjax.sac import make_sac

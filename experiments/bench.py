@@ -9,6 +9,7 @@ compile times are cold.
     python experiments/bench.py throughput --env hopper --algo sac_ct --members 1,8,16 --out D
     python experiments/bench.py brax --env hopper --out D
     python experiments/bench.py solver --env hopper,walker --settings 1x4,2x6,xml --out D
+    python experiments/bench.py solver --env gym/hopper,gym/ant --settings xml,4x10,2x6 --out D
     python experiments/bench.py stages --env hopper --members 16 --out D
     python experiments/bench.py compile --env hopper --members 16 --out D
 
@@ -36,7 +37,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ctjax import buffer as replay
-from ctjax import config, devices, envs, programs, trainer, transitions
+from ctjax import config, devices, envs, programs, tasks, trainer, transitions
 from ctjax.members import expand
 
 
@@ -162,7 +163,7 @@ def measure(cfg: config.Program, chunk: int, built: trainer.Trainer | None = Non
     early_eval = cfg.eval.every / chunk * learn_s + eval_s  # one eval.every span of the run
     full = {}
     if full_eval:
-        env = envs.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
+        env = tasks.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
         program = programs.lowered_program(trainer.make_trainer(cfg, _never_ending(env)),
                                            ("evaluate", None), like, params, sharding).compile()
         _, full["eval_full_length_s"] = _timed(program, state.agent, state.eval_key)
@@ -238,7 +239,7 @@ def stages(args) -> None:
     """The learning chunk with one stage at a time replaced by a no-op; eval timed apart."""
     results = Results(args.out, args.name or f"stages-{args.env}-{args.algo}", args)
     cfg = _cfg(args, args.env, args.algo, args.members)
-    env = envs.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
+    env = tasks.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
     for stage in args.stages.split(","):
         make = STAGES[stage]
         if not _within(args.deadline):
@@ -361,6 +362,10 @@ def solver_setting(text: str, env: str) -> tuple[int, int]:
     if text != "xml":
         iterations, ls = text.split("x")
         return int(iterations), int(ls)
+    if env.startswith(tasks.GYM_PREFIX):
+        from ctjax import gym_tasks
+
+        return gym_tasks.solver_defaults(env[len(tasks.GYM_PREFIX):])
     from brax import envs as brax_envs
 
     options = brax_envs.get_environment(envs.BRAX_NAMES[env], backend="mjx").sys.opt
@@ -377,7 +382,7 @@ def solver(args) -> None:
                 print(f"deadline reached; skipped {name} {setting}")
                 continue
             iterations, ls = solver_setting(setting, name)
-            env = envs.make_env(name, iterations, ls)
+            env = tasks.make_env(name, iterations, ls)
             rollout = jax.jit(partial(_random_rollout, env, args.envs, args.rollout))
             started = time.perf_counter()
             compiled = rollout.lower(jax.random.PRNGKey(0)).compile()
@@ -390,7 +395,21 @@ def solver(args) -> None:
                          "ms_per_step": round(1e3 * seconds / args.rollout, 3),
                          "nonfinite_rate": float(out["nonfinite"]) / (args.envs * args.rollout),
                          "mean_reward": float(out["reward"]),
-                         "episodes": int(out["episodes"])})
+                         "episodes": int(out["episodes"]),
+                         **_against_gymnasium(name, iterations, ls)})
+
+
+def _against_gymnasium(name: str, iterations: int, ls: int) -> dict:
+    """For a Gymnasium-family task: the one-step errors against Gymnasium at this setting."""
+    if not name.startswith(tasks.GYM_PREFIX):
+        return {}
+    from ctjax import gym_check
+
+    errors = gym_check.one_step_errors(name[len(tasks.GYM_PREFIX):], 1000, 0, iterations, ls)
+    return {"one_step_states": 1000, "obs_error_max": float(errors["obs"].max()),
+            "obs_error_median": float(np.median(errors["obs"])),
+            "reward_error_max": float(errors["reward"].max()),
+            "terminated_disagreements": int((~errors["terminated_agrees"]).sum())}
 
 
 def _random_rollout(env: envs.Env, count: int, steps: int, key: jax.Array) -> dict:
