@@ -116,3 +116,10 @@ def test_scores_average_each_seed_over_the_final_window(tmp_path):
 def test_the_report_rebuilds_the_committed_table_byte_for_byte(tmp_path):
     written = report.build(RESULTS, tmp_path, figures=False)
     assert (written / "table1.md").read_bytes() == (RESULTS / "report" / "table1.md").read_bytes()
+
+
+def test_a_gymnasium_task_gets_a_flat_run_directory_and_keeps_its_env_in_the_manifest(tmp_path):
+    planned = study.runs(("gym/hopper", "hopper"), ("sac",), seeds=2)
+    assert [r.name for r in planned] == ["gym-hopper-sac", "hopper-sac"]
+    study.write_manifest(tmp_path, "table1", planned)
+    assert study.read_manifest(tmp_path) == planned
