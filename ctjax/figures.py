@@ -40,12 +40,14 @@ def curve(ax, logs: report.RunLogs, variant: str, label: str | None = None, **st
     ax.fill_between(x, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
 
 
-def learning_curves(runs: dict[str, report.RunLogs], learner: str, path: Path) -> None:
-    """One panel per env: the base learner and its c.t. variant (Figs 3-4)."""
+def learning_curves(runs: dict[str, report.RunLogs], learner: str, path: Path,
+                    family: str = "") -> None:
+    """One panel per env: the base learner and its c.t. variant (Figs 3-4), for the task
+    family whose runs' names start with ``family``."""
     fig, axes = plt.subplots(1, len(study.ENVS), figsize=(4 * len(study.ENVS), 3.2))
     for ax, env in zip(axes, study.ENVS):
-        logs = runs.get(f"{env}-{learner}")
-        ax.set_title(env)
+        logs = runs.get(f"{family}{env}-{learner}")
+        ax.set_title(f"{family.replace('-', '/')}{env}")
         ax.set_xlabel("env steps (thousands)")
         if logs is None:
             ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes)
@@ -110,8 +112,13 @@ def temperature_curves(runs: dict[str, report.RunLogs], path: Path) -> None:
 
 
 def draw_all(runs: dict[str, report.RunLogs], to: Path) -> None:
-    for learner in study.LEARNERS:
-        learning_curves(runs, learner, to / f"curves-{learner}.png")
+    """Every figure; the curves of a task family other than the first only once it has runs
+    (``curves-gym-sac.png``)."""
+    for family in study.FAMILIES:
+        if family and not any(name.startswith(family) for name in runs):
+            continue
+        for learner in study.LEARNERS:
+            learning_curves(runs, learner, to / f"curves-{family}{learner}.png", family)
     ablation_curves(runs, to / "ablations.png")
     temperature_curves(runs, to / "beta.png")
 

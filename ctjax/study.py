@@ -15,6 +15,9 @@ from pathlib import Path
 
 ENVS = ("cheetah", "walker", "hopper", "ant")
 GYM_ENVS = tuple(f"gym/{env}" for env in ENVS)  # Gymnasium's v4 tasks on MJX
+# Each task family's title and the prefix of its runs' names (gym/hopper's SAC run:
+# gym-hopper-sac).
+FAMILIES = {"": "Brax's MJX ports", "gym-": "Gymnasium's v4 tasks on MJX"}
 LEARNERS = ("sac", "td3")
 BASE = {"sac": "sac", "td3": "td3"}
 # The main c.t. variant of each learner; the paper's Table I row "+c.t." (tolerance m = 0.1).

@@ -2,6 +2,7 @@
 checked against small numpy references."""
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -123,3 +124,17 @@ def test_a_gymnasium_task_gets_a_flat_run_directory_and_keeps_its_env_in_the_man
     assert [r.name for r in planned] == ["gym-hopper-sac", "hopper-sac"]
     study.write_manifest(tmp_path, "table1", planned)
     assert study.read_manifest(tmp_path) == planned
+
+
+def test_a_gymnasium_family_run_gets_its_own_table_and_curves_beside_the_brax_one(tmp_path):
+    study_dir = tmp_path / "study"
+    for name in ("hopper-sac", "gym-hopper-sac"):  # the committed run, twice, for the layout
+        shutil.copytree(RESULTS / "hopper-sac", study_dir / name)
+    written = report.build(study_dir, tmp_path / "report")
+    text = (written / "table1.md").read_text()
+    brax, gym = text.split("## Gymnasium's v4 tasks on MJX\n")
+    assert "Finished runs: hopper-sac, gym-hopper-sac." in brax
+    for part in (brax, gym):
+        assert "| SAC+c.t. | not run (8218 ± 440) | not run (2688 ± 860) | 1769 ± 804" in part
+        assert "| hopper | SAC | -100 [-753, +552] | 0.49 | +1406 | not shown | no |" in part
+    assert (written / "curves-gym-sac.png").is_file() and (written / "curves-sac.png").is_file()
