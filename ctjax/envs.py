@@ -186,8 +186,8 @@ def physics_frames(brax_env) -> Callable:
     carries ``Physics`` instead of the whole pipeline state; each frame is Brax's own
     ``mjx.step`` of the state rebuilt from it. The result holds the last frame's ``Physics``
     (the tasks' reward and observation read its positions, velocities and body frames) and
-    zeros in every derived field. A smaller loop carry compiles faster, and JAX batches the loop's body once instead of twice
-    (the zeros would enter it unbatched and leave batched)."""
+    zeros in every derived field. A smaller loop carry compiles faster, and JAX batches the
+    loop's body once instead of twice (the zeros would enter it unbatched and leave batched)."""
     sys = brax_env.sys
     frames = int(round(float(brax_env.dt / sys.opt.timestep)))
 

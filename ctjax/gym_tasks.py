@@ -32,7 +32,6 @@ import chex
 import jax
 import jax.numpy as jnp
 import mujoco
-import numpy as np
 from flax import struct
 from mujoco import mjx
 
@@ -91,7 +90,8 @@ def model_path(name: str) -> Path:
     return Path(gymnasium.__file__).parent / "envs" / "mujoco" / "assets" / TASKS[name].xml
 
 
-SETTOTALMASS_NOTICE = re.compile(r"WARNING: compiler attribute 'settotalmass' is deprecated[^\n]*\n\n?")
+SETTOTALMASS_NOTICE = re.compile(
+    r"WARNING: compiler attribute 'settotalmass' is deprecated[^\n]*\n\n?")
 
 
 @contextlib.contextmanager
@@ -225,12 +225,3 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
     return Env(name=f"gym/{name}", obs_size=obs_size, action_size=model.nu,
                episode_length=episode_length, reset=reset, advance=advance,
                step=autoreset(reset, advance))
-
-
-def physics_of(name: str, qpos, qvel, qacc_warmstart, time, forward_xy=None) -> GymPhysics:
-    """A ``GymPhysics`` holding a Gymnasium (MuJoCo) state: for checks against Gymnasium."""
-    return GymPhysics(qpos=jnp.asarray(qpos, jnp.float32), qvel=jnp.asarray(qvel, jnp.float32),
-                      act=jnp.zeros(0), qacc_warmstart=jnp.asarray(qacc_warmstart, jnp.float32),
-                      time=jnp.asarray(time, jnp.float32),
-                      forward_xy=jnp.asarray(np.zeros(2) if forward_xy is None else forward_xy,
-                                             jnp.float32))

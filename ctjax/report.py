@@ -16,7 +16,6 @@ from the same logs.
 from __future__ import annotations
 
 import itertools
-
 from dataclasses import dataclass
 from pathlib import Path
 

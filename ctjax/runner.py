@@ -87,7 +87,7 @@ def prepare(cfg: Config) -> Prepared:
     trainer, sharding, compiled = _programs(program, len(members))
     params, like = programs.placed(trainer, members, sharding)
     identity = checkpoint.identity(program, len(members), like)
-    writes = jax.process_index() == 0
+    writes = devices.is_first_process()
     if resume:
         state, meta = checkpoint.restore(out, like, identity)
         start, rows = meta["step"], meta["rows"]
@@ -175,7 +175,7 @@ def loop(prepared: Prepared, progress: Progress, should_stop: Callable[[], str |
     prepared.state = state
     prepared.eval_log.close()
     prepared.train_log.close()
-    return {"step": step, "stopped": stopped if step < program.steps else None, "run_s": run_s}
+    return {"step": step, "stopped": stopped, "run_s": run_s}
 
 
 def finish(prepared: Prepared, outcome: dict) -> dict | None:

@@ -12,7 +12,8 @@ from ctjax.members import expand, member_params
 def test_aliases_and_solver_defaults_are_resolved_once():
     ant = config.parse(["env=ant", "out=x"])
     cheetah = config.parse(["env=halfcheetah", "out=x", "physics.ls_iterations=9"])
-    assert (ant.program.env, ant.program.physics.iterations, ant.program.physics.ls_iterations) == ("ant", 1, 4)
+    physics = ant.program.physics
+    assert (ant.program.env, physics.iterations, physics.ls_iterations) == ("ant", 1, 4)
     assert (cheetah.program.env, cheetah.program.physics.iterations,
             cheetah.program.physics.ls_iterations) == (
         "cheetah", 2, 9)
@@ -72,7 +73,8 @@ def test_variants_survive_the_saved_config():
     (["variants=[sac,td3]"], "mix learners"),
     (["variants=[sac_ct[ct.beta=2]]"], "ct.beta=2.0 must be in (0, 1]"),
     (["eval.final_window=50", "steps=10000"], "reaches back into the warm-up"),
-    (["algo=td3", "eval.final_window=2", "eval.final_every=999"], "not a multiple of td3.policy_delay=2"),
+    (["algo=td3", "eval.final_window=2", "eval.final_every=999"],
+     "not a multiple of td3.policy_delay=2"),
 ])
 def test_bad_variants_and_windows_are_refused(argv, message):
     with pytest.raises(config.ConfigError, match=re.escape(message)):
