@@ -114,6 +114,25 @@ def test_scores_average_each_seed_over_the_final_window(tmp_path):
     np.testing.assert_allclose(logs.scores("sac"), [2.0, 4.0])
 
 
+def test_the_effect_during_learning_compares_the_seeds_at_each_evaluated_step(tmp_path):
+    run_dir = tmp_path / "ant-sac"
+    run_dir.mkdir()
+    rows = ["step,member,seed,variant,return_mean,return_std"]
+    for step in (25_000, 100_000, 150_000):  # 50k never evaluated
+        for seed in range(4):
+            lead = 100.0 if step == 25_000 else 0.0
+            rows += [f"{step},{seed},{seed},sac,{10.0 * seed},0",
+                     f"{step},{seed + 4},{seed},sac_ct,{10.0 * seed + lead},0"]
+    (run_dir / "eval.csv").write_text("\n".join(rows) + "\n")
+    (run_dir / "train.csv").write_text("step,member,seed,variant,phase,beta,distance\n")
+    (run_dir / "config.json").write_text(json.dumps({"steps": 150_000}))
+    row = report.during_learning({"ant-sac": report.load_run(run_dir)}).splitlines()[4]
+    seeds = np.arange(4) * 10.0
+    lead = "+100 [{:+.0f}, {:+.0f}]".format(*report.mean_difference_ci(seeds + 100, seeds))
+    tie = "+0 [{:+.0f}, {:+.0f}]".format(*report.mean_difference_ci(seeds, seeds))
+    assert row == f"| ant | SAC | {lead} | not evaluated | {tie} | {tie} |"
+
+
 def test_the_report_rebuilds_the_committed_table_byte_for_byte(tmp_path):
     written = report.build(RESULTS, tmp_path, figures=False)
     assert (written / "table1.md").read_bytes() == (RESULTS / "report" / "table1.md").read_bytes()
