@@ -3,7 +3,8 @@
 - ``cold-start``: per run, the compile's wall time and the part of it the run waited for;
 - ``checkpoint``: a checkpoint's bytes by part of the state, and on disk;
 - ``solver``: ms per step of 256 envs and the random-policy reward per env and solver setting;
-- ``gym-fidelity``: per Gymnasium task, the one-step errors against Gymnasium.
+- ``gym-fidelity``: per Gymnasium task, the one-step errors against Gymnasium on CPU, and
+  on the GPU the ms per step and one-step errors per solver setting.
 
     python experiments/plot_results.py experiments/results/cold-start [--out FILE]
 
@@ -76,16 +77,34 @@ def solver(directory: Path, plt):
 
 def gym_fidelity(directory: Path, plt):
     rows = json.loads((directory / "one-step-cpu.json").read_text())["rows"]
-    fig, ax = plt.subplots(figsize=(6, 3.2))
+    benches = [json.loads(p.read_text()) for p in sorted(directory.glob("solver-gym-*.json"))]
+    fig, (cpu, speed, gpu) = plt.subplots(1, 3, figsize=(14, 3.4))
     tasks = [r["task"] for r in rows]
     for offset, key, label in [(-0.2, "obs_error_median", "median"),
                                (0.2, "obs_error_max", "max")]:
-        ax.bar([i + offset for i in range(len(rows))], [r[key] for r in rows], 0.4,
-               label=f"observation error, {label} over states")
-    ax.set_xticks(range(len(rows)), tasks)
-    ax.set_yscale("log")
-    ax.set_ylabel("|ctjax - Gymnasium|, one step")
-    ax.legend(fontsize=7)
+        cpu.bar([i + offset for i in range(len(rows))], [r[key] for r in rows], 0.4,
+                label=f"{label} over states")
+    cpu.set_xticks(range(len(rows)), tasks)
+    cpu.set_title("one step on CPU, the model's solver", fontsize=9)
+    cpu.set_ylabel("observation |ctjax - Gymnasium|")
+    by = {(r["env"], r["setting"]): (r, bench["card"]) for bench in benches
+          for r in bench["rows"]}
+    for offset, setting in [(-0.2, "xml"), (0.2, "2x6")]:
+        x = [i + offset for i, task in enumerate(tasks) if (task, setting) in by]
+        measured = [by[task, setting][0] for task in tasks if (task, setting) in by]
+        label = "model's own" if setting == "xml" else "(2, 6)"
+        speed.bar(x, [r["ms_per_step"] for r in measured], 0.4, label=label)
+        gpu.bar(x, [r["obs_error_max"] for r in measured], 0.4, label=f"{label}, max")
+    cards = sorted({card for _, card in by.values()})
+    for ax in (speed, gpu):
+        ax.set_xticks(range(len(tasks)), tasks)
+        ax.legend(fontsize=7)
+    speed.set_title(f"256 envs on the GPU ({', '.join(cards)})", fontsize=9)
+    speed.set_ylabel("ms per step")
+    gpu.set_title("one step on the GPU, per solver setting", fontsize=9)
+    for ax in (cpu, gpu):
+        ax.set_yscale("log")
+    cpu.legend(fontsize=7)
     return fig
 
 
