@@ -12,7 +12,7 @@ SOLVER_DEFAULTS = {"hopper": (2, 6), "walker": (2, 6), "cheetah": (2, 6), "ant":
                    # Gymnasium's models as they ship (MuJoCo's defaults: none of the XMLs sets
                    # them). Kept, since fidelity is the family's point: (2, 6) is 6-9x faster
                    # on the GPU with random-policy rewards within 1.1%, but its largest
-                   # one-step error against Gymnasium is 4-300x the model's own
+                   # one-step error against Gymnasium is 4-320x the model's own
                    # (experiments/results/gym-fidelity/).
                    "gym/hopper": (100, 50), "gym/walker": (100, 50), "gym/cheetah": (100, 50),
                    "gym/ant": (100, 50)}
