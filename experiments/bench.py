@@ -7,6 +7,8 @@ each file records the card, commit, date and versions. Nothing here uses a compi
 compile times are cold.
 
     python experiments/bench.py throughput --env hopper --algo sac_ct --members 1,8,16 --out D
+    python experiments/bench.py throughput --env gym/hopper --members 90 --chunk 1000 \
+        --set physics.iterations=2 physics.ls_iterations=6 --out D
     python experiments/bench.py brax --env hopper --out D
     python experiments/bench.py solver --env hopper,walker --settings 1x4,2x6,xml --out D
     python experiments/bench.py solver --env gym/hopper,gym/ant --settings xml,4x10,2x6 --out D
@@ -209,7 +211,7 @@ def throughput(args) -> None:
             if not _within(args.deadline):
                 print(f"deadline reached; skipped {env} x {members}")
                 continue
-            cfg = _cfg(args, env, args.algo, members)
+            cfg = _cfg(args, env, args.algo, members, *args.set)
             results.add(measure(cfg, args.chunk or cfg.eval.every,
                                 full_eval=members in full_eval, overlap=not args.no_overlap))
 
@@ -450,6 +452,9 @@ def main() -> None:
     parser.add_argument("--rollout", type=int, default=1000)
     parser.add_argument("--no-overlap", action="store_true", help="throughput: compile every "
                         "program before running any")
+    parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="throughput: "
+                        "config overrides, as on the training command line (e.g. "
+                        "physics.iterations=2 physics.ls_iterations=6)")
     parser.add_argument("--deadline", type=float, default=None)
     parser.add_argument("--name", default=None)
     parser.add_argument("--out", type=Path, default=Path("bench-results"))
