@@ -10,9 +10,9 @@ than those trained at (2, 6).
 
 SOLVER_DEFAULTS = {"hopper": (2, 6), "walker": (2, 6), "cheetah": (2, 6), "ant": (1, 4),
                    # Gymnasium's models as they ship (MuJoCo's defaults: none of the XMLs sets
-                   # them). Kept, since fidelity is the family's point: (2, 6) is 6-9x faster
+                   # them). Kept, since fidelity is the family's point: (2, 6) is 6-12x faster
                    # on the GPU with random-policy rewards within 1.1%, but its largest
-                   # one-step error against Gymnasium is 4-320x the model's own
+                   # one-step error against Gymnasium is 2-320x the model's own
                    # (experiments/results/gym-fidelity/).
                    "gym/hopper": (100, 50), "gym/walker": (100, 50), "gym/cheetah": (100, 50),
                    "gym/ant": (100, 50)}
