@@ -129,6 +129,27 @@ def all_finite(*trees) -> jax.Array:
     return jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in leaves]))
 
 
+def finish_step(state: EnvState, physics: Any, obs: jax.Array, reward: jax.Array,
+                terminated: jax.Array, finite: jax.Array,
+                episode_length: int) -> tuple[EnvState, StepOutput]:
+    """One step's next state and output from the task's raw ``obs``, ``reward`` and
+    ``terminated``: a non-finite step (``finite`` False) gives zeros, is counted and ends the
+    episode as a truncation, as the time limit does."""
+    reward = jnp.where(finite, reward, 0.0)
+    next_obs = jnp.where(finite, obs, 0.0)
+    terminated = finite & terminated
+    truncated = ~terminated & ((state.t + 1 >= episode_length) | ~finite)
+    episode_return = state.episode_return + reward
+    ended = terminated | truncated
+    next_state = EnvState(physics=physics, obs=next_obs, t=state.t + 1,
+                          episode_return=episode_return,
+                          nonfinite=state.nonfinite + (~finite).astype(jnp.int32))
+    output = StepOutput(next_obs=next_obs, reward=reward, terminated=terminated,
+                        truncated=truncated, finite=finite,
+                        episode_return=jnp.where(ended, episode_return, 0.0))
+    return next_state, output
+
+
 def autoreset(reset: Callable[[jax.Array], EnvState],
               advance: Callable[[EnvState, jax.Array], tuple[EnvState, StepOutput]]):
     """``step(state, action, key)``: ``advance``, then a fresh reset seeded by ``key`` wherever
@@ -221,19 +242,8 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
         stepped = brax_env.step(previous, action)
         pipeline = stepped.pipeline_state
         finite = all_finite(stepped.obs, stepped.reward, pipeline.q, pipeline.qd)
-        reward = jnp.where(finite, stepped.reward, 0.0)
-        next_obs = jnp.where(finite, stepped.obs, 0.0)
-        terminated = finite & (stepped.done > 0.5)
-        truncated = ~terminated & ((state.t + 1 >= episode_length) | ~finite)
-        episode_return = state.episode_return + reward
-        ended = terminated | truncated
-        next_state = EnvState(physics=carried(pipeline), obs=next_obs, t=state.t + 1,
-                              episode_return=episode_return,
-                              nonfinite=state.nonfinite + (~finite).astype(jnp.int32))
-        output = StepOutput(next_obs=next_obs, reward=reward, terminated=terminated,
-                            truncated=truncated, finite=finite,
-                            episode_return=jnp.where(ended, episode_return, 0.0))
-        return next_state, output
+        return finish_step(state, carried(pipeline), stepped.obs, stepped.reward,
+                           stepped.done > 0.5, finite, episode_length)
 
     # Brax's observation_size runs reset eagerly, op by op (half a minute on CPU); a shape
     # trace gives the same number for free.

@@ -35,7 +35,7 @@ import mujoco
 from flax import struct
 from mujoco import mjx
 
-from ctjax.envs import Env, EnvState, StepOutput, all_finite, autoreset
+from ctjax.envs import Env, EnvState, StepOutput, all_finite, autoreset, finish_step
 
 
 @dataclass(frozen=True)
@@ -207,18 +207,7 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
             physics.qpos, physics.qvel)
         obs = observe(task, physics.qpos, physics.qvel)
         finite = all_finite(obs, reward, physics.qpos, physics.qvel)
-        reward = jnp.where(finite, reward, 0.0)
-        next_obs = jnp.where(finite, obs, 0.0)
-        terminated = finite & terminated
-        truncated = ~terminated & ((state.t + 1 >= episode_length) | ~finite)
-        episode_return = state.episode_return + reward
-        ended = terminated | truncated
-        next_state = EnvState(physics=physics, obs=next_obs, t=state.t + 1,
-                              episode_return=episode_return,
-                              nonfinite=state.nonfinite + (~finite).astype(jnp.int32))
-        return next_state, StepOutput(next_obs=next_obs, reward=reward, terminated=terminated,
-                                      truncated=truncated, finite=finite,
-                                      episode_return=jnp.where(ended, episode_return, 0.0))
+        return finish_step(state, physics, obs, reward, terminated, finite, episode_length)
 
     reset, advance = jax.jit(reset), jax.jit(advance)
     obs_size = model.nq - task.obs_start + model.nv
