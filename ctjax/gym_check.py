@@ -82,6 +82,16 @@ def one_step_errors(name: str, count: int = 200, seed: int = 0, iterations=None,
             "terminated": rows["terminated"], "finite": out.finite}
 
 
+def summary(errors: dict) -> dict:
+    """The maxima and medians of :func:`one_step_errors` and its count of disagreements."""
+    return {"obs_error_max": float(errors["obs"].max()),
+            "obs_error_median": float(np.median(errors["obs"])),
+            "reward_error_max": float(errors["reward"].max()),
+            "reward_error_median": float(np.median(errors["reward"])),
+            "terminated_disagreements": int((~errors["terminated_agrees"]).sum()),
+            "terminal_states": int(errors["terminated"].sum())}
+
+
 def main(argv: list[str] | None = None) -> None:
     """``python -m ctjax.gym_check [--count N] [--out FILE] [NAME ...]``: the one-step errors
     of each task (default: all four) as a table, and as JSON rows in ``--out``."""
@@ -99,14 +109,8 @@ def main(argv: list[str] | None = None) -> None:
     print("| task | states | obs error max | median | reward error max | median | "
           "terminated disagrees |\n| --- | --- | --- | --- | --- | --- | --- |")
     for name in args.names:
-        found = one_step_errors(name, args.count)
         row = {"task": f"gym/{name}", "states": args.count,
-               "obs_error_max": float(found["obs"].max()),
-               "obs_error_median": float(np.median(found["obs"])),
-               "reward_error_max": float(found["reward"].max()),
-               "reward_error_median": float(np.median(found["reward"])),
-               "terminated_disagreements": int((~found["terminated_agrees"]).sum()),
-               "terminal_states": int(found["terminated"].sum())}
+               **summary(one_step_errors(name, args.count))}
         rows.append(row)
         print(f"| {row['task']} | {args.count} | {row['obs_error_max']:.2e} | "
               f"{row['obs_error_median']:.2e} | {row['reward_error_max']:.2e} | "

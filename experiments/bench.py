@@ -408,10 +408,7 @@ def _against_gymnasium(name: str, iterations: int, ls: int) -> dict:
     from ctjax import gym_check
 
     errors = gym_check.one_step_errors(name[len(tasks.GYM_PREFIX):], 1000, 0, iterations, ls)
-    return {"one_step_states": 1000, "obs_error_max": float(errors["obs"].max()),
-            "obs_error_median": float(np.median(errors["obs"])),
-            "reward_error_max": float(errors["reward"].max()),
-            "terminated_disagreements": int((~errors["terminated_agrees"]).sum())}
+    return {"one_step_states": 1000, **gym_check.summary(errors)}
 
 
 def _random_rollout(env: envs.Env, count: int, steps: int, key: jax.Array) -> dict:
