@@ -55,6 +55,8 @@ def test_a_study_directory_refuses_another_study(tmp_path):
     (["table1", "out=x", "seeds=0"], "seeds='0' is not allowed"),
     (["table1", "out=x", "steps=many"], "steps='many'"),
     (["tables"], "usage: python -m ctjax.reproduce"),
+    (["report", "missing"], "'missing' is not a directory"),
+    (["report", "."], "no finished run under '.'"),
 ])
 def test_bad_study_input_is_one_line_and_writes_nothing(argv, message, tmp_path, capsys,
                                                        monkeypatch):
