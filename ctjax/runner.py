@@ -7,7 +7,8 @@ A run directory holds:
 - ``eval.csv``: one row per (step, member): seed, variant, return mean and std over episodes;
 - ``train.csv``: one row per (segment, member): losses, alpha, beta, mean distance, counts;
 - ``checkpoints/``: the last ``checkpoint.keep`` orbax checkpoints of the whole train state;
-- ``summary.json``: final returns per member and per variant, whether the run finished, timing
+- ``summary.json``: the last evaluation's returns per member and per variant (the study's
+  score averages the final window of ``eval.csv`` instead), whether the run finished, timing
   and the device; written when the run ends and when it stops early.
 
 :func:`run` runs it in three steps, :func:`prepare`, :func:`loop` and :func:`finish`, and
