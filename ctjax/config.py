@@ -69,6 +69,11 @@ class TrainConfig:
     hidden_size: int = option(256, "units per hidden layer of every MLP")
     hidden_layers: int = option(2, "hidden layers of every MLP")
 
+    @property
+    def hidden(self) -> tuple[int, ...]:
+        """The widths of every MLP's hidden layers."""
+        return (self.hidden_size,) * self.hidden_layers
+
 
 @dataclass(frozen=True)
 class SACConfig:

@@ -56,8 +56,7 @@ class Trainer(NamedTuple):
 
 
 def make_agent(cfg: Program, obs_size: int, action_size: int) -> Agent:
-    hidden = (cfg.train.hidden_size,) * cfg.train.hidden_layers
-    common = dict(obs_size=obs_size, action_size=action_size, hidden=hidden,
+    common = dict(obs_size=obs_size, action_size=action_size, hidden=cfg.train.hidden,
                   gamma=cfg.train.gamma, tau=cfg.train.tau)
     if cfg.learner == "sac":
         return make_sac(lr=cfg.sac.lr, init_alpha=cfg.sac.init_alpha, **common)
@@ -70,8 +69,7 @@ def make_trainer(cfg: Program, env: Env | None = None) -> Trainer:
     env = env or make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations,
                           cfg.physics.episode_length)
     agent = make_agent(cfg, env.obs_size, env.action_size)
-    hidden = (cfg.train.hidden_size,) * cfg.train.hidden_layers
-    mixer: Mixer = make_mixer(env.obs_size, env.action_size, hidden, cfg.ct.disc_lr,
+    mixer: Mixer = make_mixer(env.obs_size, env.action_size, cfg.train.hidden, cfg.ct.disc_lr,
                               cfg.ct.beta_lr, cfg.ct.beta_min)
     run_episodes = make_evaluate(env, agent.act, cfg.eval.episodes)
     capacity = min(cfg.train.buffer_size, cfg.steps)
