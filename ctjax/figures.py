@@ -114,9 +114,7 @@ def temperature_curves(runs: dict[str, report.RunLogs], path: Path) -> None:
 def draw_all(runs: dict[str, report.RunLogs], to: Path) -> None:
     """Every figure; the curves of a task family other than the first only once it has runs
     (``curves-gym-sac.png``)."""
-    for family in study.FAMILIES:
-        if family and not any(name.startswith(family) for name in runs):
-            continue
+    for family in report.families(runs):
         for learner in study.LEARNERS:
             learning_curves(runs, learner, to / f"curves-{family}{learner}.png", family)
     ablation_curves(runs, to / "ablations.png")
