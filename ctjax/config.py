@@ -29,6 +29,13 @@ ENV_ALIASES = {"hopper": "hopper", "walker": "walker", "walker2d": "walker", "an
                "cheetah": "cheetah", "halfcheetah": "cheetah"}
 # The Gymnasium family (ctjax/gym_tasks.py): gym/hopper, gym/walker2d, ...
 ENV_ALIASES.update({f"gym/{alias}": f"gym/{name}" for alias, name in ENV_ALIASES.items()})
+
+
+def env_file_name(env: str) -> str:
+    """A task's name as it appears in file and directory names (gym/hopper: gym-hopper)."""
+    return env.replace("/", "-")
+
+
 # algo -> (learner, continuous transitions on)
 ALGOS = {"sac": ("sac", False), "sac_ct": ("sac", True), "td3": ("td3", False),
          "td3_ct": ("td3", True)}
@@ -344,7 +351,7 @@ def _parse(argv: list[str]) -> Config:
     values["env"] = ENV_ALIASES[values.get("env", "hopper")]
     if values.get("out") is None:
         stamp = time.strftime("%Y%m%d-%H%M%S")
-        env = values["env"].replace("/", "-")
+        env = env_file_name(values["env"])
         values["out"] = f"runs/{env}-{values.get('algo', 'sac_ct')}-{stamp}"
     default_iterations, default_ls = SOLVER_DEFAULTS[values["env"]]
     if values.get("physics.iterations") is None:

@@ -13,6 +13,8 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+from ctjax.config import env_file_name
+
 ENVS = ("cheetah", "walker", "hopper", "ant")
 GYM_ENVS = tuple(f"gym/{env}" for env in ENVS)  # Gymnasium's v4 tasks on MJX
 # Each task family's title and the prefix of its runs' names (gym/hopper's SAC run:
@@ -52,7 +54,7 @@ def runs(envs=ENVS, learners=LEARNERS, seeds: int = 10, extra: tuple[str, ...] =
         for env in envs:
             variants = ",".join(label.replace(" ", ",") for label in VARIANTS[learner])
             argv = (f"env={env}", f"variants=[{variants}]", f"seeds={seeds}", *PROTOCOL, *extra)
-            out.append(StudyRun(f"{env.replace('/', '-')}-{learner}", env, learner, argv))
+            out.append(StudyRun(f"{env_file_name(env)}-{learner}", env, learner, argv))
     return out
 
 

@@ -72,7 +72,7 @@ class Results:
 
     def __init__(self, out: Path, name: str, args: argparse.Namespace):
         out.mkdir(parents=True, exist_ok=True)
-        self.path = out / f"{name.replace('/', '-')}.json"  # gym/hopper names a file
+        self.path = out / f"{config.env_file_name(name)}.json"
         self.data = {**provenance(), "part": name,
                      "args": {k: str(v) if isinstance(v, Path) else v
                               for k, v in vars(args).items()}, "rows": []}
