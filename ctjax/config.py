@@ -23,11 +23,11 @@ import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ctjax.solver import SOLVER_DEFAULTS
+from ctjax.tasks.solver import IMPLS, SOLVER_DEFAULTS
 
 ENV_ALIASES = {"hopper": "hopper", "walker": "walker", "walker2d": "walker", "ant": "ant",
                "cheetah": "cheetah", "halfcheetah": "cheetah"}
-# The Gymnasium family (ctjax/gym_tasks.py): gym/hopper, gym/walker2d, ...
+# The Gymnasium family (ctjax/tasks/gym.py): gym/hopper, gym/walker2d, ...
 ENV_ALIASES.update({f"gym/{alias}": f"gym/{name}" for alias, name in ENV_ALIASES.items()})
 
 
@@ -39,7 +39,7 @@ def env_file_name(env: str) -> str:
 # algo -> (learner, continuous transitions on)
 ALGOS = {"sac": ("sac", False), "sac_ct": ("sac", True), "td3": ("td3", False),
          "td3_ct": ("td3", True)}
-CHOICES = {"env": tuple(ENV_ALIASES), "algo": tuple(ALGOS),
+CHOICES = {"env": tuple(ENV_ALIASES), "algo": tuple(ALGOS), "physics.impl": IMPLS,
            "ct.pairs": ("consecutive", "random"), "ct.ratio": ("beta", "uniform")}
 # Keys whose values may differ between members of one compiled program: they are array leaves
 # of the members' params, not shapes or code.
@@ -59,8 +59,10 @@ def option(default, help: str):
 
 @dataclass(frozen=True)
 class PhysicsConfig:
+    impl: str = option("auto", "MJX's physics: warp (MuJoCo Warp) on a CUDA GPU with warp-lang, "
+                       "else jax; config.json records the one used")
     iterations: int | None = option(None, "MJX solver iterations; none: the env's default "
-                                    "(ctjax/solver.py)")
+                                    "(ctjax/tasks/solver.py)")
     ls_iterations: int | None = option(None, "MJX line-search iterations; none: the env's "
                                        "default")
     episode_length: int = option(1000, "time limit in env steps (a truncation)")
@@ -317,7 +319,7 @@ def _build(cls, values: dict, prefix=""):
     return cls(**kwargs)
 
 
-RESUMABLE = ("steps", "devices", *INVOCATION)  # keys that resume= may give
+RESUMABLE = ("steps", "devices", "physics.impl", *INVOCATION)  # keys that resume= may give
 
 
 def parse(argv: list[str]) -> Config:

@@ -7,11 +7,12 @@ from typing import Any, Callable
 import jax
 import jax.numpy as jnp
 
-from ctjax.envs import Env
+from ctjax.tasks.interface import Env
 
 
 def make_evaluate(env: Env, act: Callable[[Any, jax.Array], jax.Array], episodes: int):
-    """Returns ``evaluate(agent_state, key) -> returns [episodes]`` for one member.
+    """Returns ``evaluate(agent_state, key) -> (returns [episodes], overflow)`` for one member,
+    ``overflow`` counting the steps of every episode whose physics overflowed.
 
     Runs until every episode has ended (or the time limit), so early falls end it early.
     Episodes are not reset: an ended one keeps stepping, masked, until the others end.
@@ -31,7 +32,7 @@ def make_evaluate(env: Env, act: Callable[[Any, jax.Array], jax.Array], episodes
             return states, returns, done | out.ended, t + 1
 
         init = (states, jnp.zeros(episodes), jnp.zeros(episodes, bool), jnp.zeros((), jnp.int32))
-        _, returns, _, _ = jax.lax.while_loop(running, advance, init)
-        return returns
+        states, returns, _, _ = jax.lax.while_loop(running, advance, init)
+        return returns, states.overflow.sum()
 
     return evaluate

@@ -13,7 +13,7 @@ import numpy as np
 
 EVAL_COLUMNS = ["step", "member", "seed", "variant", "return_mean", "return_std"]
 TRAIN_COLUMNS = ["step", "member", "seed", "variant", "phase", "episodes", "train_return",
-                 "nonfinite", "diverged", "critic_loss", "actor_loss", "q_mean", "alpha",
+                 "nonfinite", "overflow", "eval_overflow", "diverged", "critic_loss", "actor_loss", "q_mean", "alpha",
                  "alpha_loss", "entropy", "beta", "distance", "disc_loss", "eps_mean"]
 
 
@@ -99,7 +99,8 @@ class RunLogs:
 def _by_step(rows: list[dict], column: str) -> dict[str, dict[int, np.ndarray]]:
     grouped: dict[str, dict[int, list]] = {}
     for row in rows:
-        value = float(row[column]) if row[column] != "" else np.nan
+        text = row.get(column) or ""  # a column added since the run was logged: empty
+        value = float(text) if text != "" else np.nan
         grouped.setdefault(row["variant"], {}).setdefault(int(row["step"]), []).append(
             (int(row["seed"]), value))
     return {variant: {step: np.array([v for _, v in sorted(pairs)])

@@ -5,32 +5,24 @@
     python -m ctjax.reproduce table1 out=runs/gym envs=gym/hopper,gym/ant learners=sac
     python -m ctjax.reproduce report runs/paper                        # no GPU needed
 
-``table1`` writes ``manifest.json`` in ``out`` and runs each run of :mod:`ctjax.study` as its
-own ``python -m ctjax.train`` process: finished runs are skipped, stopped ones resume from
-their newest checkpoint. With several GPUs it runs one process per GPU
-(``CUDA_VISIBLE_DEVICES``), else one after another. Each process's output goes to
-``out/logs/<run>.log``; one progress bar counts the study's member-steps. Other ``key=value``
-arguments are passed to every run (e.g. ``steps=2000`` for a smoke test). ``time_limit=S``
-checkpoints every run still going after S seconds and starts no new one, so that a lease of a
-few minutes can carry the study forward; call again to continue.
+``table1`` writes ``manifest.json`` in ``out`` and runs the study's runs
+(:mod:`ctjax.study.runner`). Other ``key=value`` arguments are passed to every run (e.g.
+``steps=2000`` for a smoke test). ``time_limit=S`` checkpoints every run still going after S
+seconds and starts no new one, so that a lease of a few minutes can carry the study forward;
+call again to continue.
 
-``report DIR`` builds the tables and figures of :mod:`ctjax.report` from the runs' logs alone.
+``report DIR [to=DIR]`` writes the tables of :mod:`ctjax.study.report` and the figures of
+:mod:`ctjax.study.figures`, from the runs' logs alone, into ``DIR/report``.
 """
 
 from __future__ import annotations
 
-import os
-import shutil
-import subprocess
 import sys
-import threading
-import time
 from pathlib import Path
 
-from tqdm import tqdm
-
-from ctjax import study
 from ctjax.config import ConfigError, parse
+from ctjax.study import plan as study
+from ctjax.study.runner import gpu_slots, run_study
 
 OWN_KEYS = ("out", "seeds", "envs", "learners", "time_limit", "gpus")
 
@@ -72,104 +64,6 @@ def _number(own: dict, key: str, kind: type, default):
     return value
 
 
-def gpu_slots(requested: int | None, environ=os.environ) -> list[str | None]:
-    """The ``CUDA_VISIBLE_DEVICES`` value of each worker: one per GPU, or ``[None]`` (one
-    worker on whatever JAX finds) when there is no GPU or one."""
-    visible = environ.get("CUDA_VISIBLE_DEVICES")
-    if visible is not None:
-        ids = [i for i in visible.split(",") if i.strip()]
-    elif shutil.which("nvidia-smi"):
-        listing = subprocess.run(["nvidia-smi", "-L"], capture_output=True, text=True)
-        ids = [str(i) for i, line in enumerate(listing.stdout.splitlines())
-               if line.startswith("GPU")]
-    else:
-        ids = []
-    if requested:
-        ids = ids[:requested]
-    return [*ids] if len(ids) > 1 else [None]
-
-
-def _command(out: Path, run: study.StudyRun, state: str, time_limit: float | None) -> list[str]:
-    run_dir = out / run.name
-    args = [f"resume={run_dir}"] if state == "stopped" else [*run.argv, f"out={run_dir}"]
-    if time_limit is not None:
-        args.append(f"time_limit={max(time_limit, 1):.0f}")
-    return [sys.executable, "-m", "ctjax.train", *args]
-
-
-def run_study(out: Path, planned: list[study.StudyRun], slots: list[str | None],
-              time_limit: float | None = None, poll_s: float = 5.0) -> int:
-    """Runs every unfinished run of ``planned`` under ``out``; returns the exit status."""
-    began = time.monotonic()
-    sizes = {r.name: _member_steps(r) for r in planned}
-    states = {r.name: study.status(out / r.name) for r in planned}
-    queue = [r for r in planned if states[r.name] != "done"]
-    running: dict[str, int] = {}
-    failed: list[str] = []
-    lock = threading.Lock()
-    (out / "logs").mkdir(parents=True, exist_ok=True)
-
-    def worker(slot: str | None):
-        while True:
-            with lock:
-                left = None if time_limit is None else time_limit - (time.monotonic() - began)
-                if not queue or (left is not None and left <= 0):
-                    return
-                run = queue.pop(0)
-                running[run.name] = 0
-            run_dir = out / run.name
-            state = study.status(run_dir)
-            if state == "pending" and run_dir.exists():  # killed before its first checkpoint
-                shutil.rmtree(run_dir)
-            env = dict(os.environ)
-            if slot is not None:
-                env["CUDA_VISIBLE_DEVICES"] = slot
-            with (out / "logs" / f"{run.name}.log").open("a") as log:
-                code = subprocess.run(_command(out, run, state, left), stdout=log,
-                                      stderr=subprocess.STDOUT, env=env).returncode
-            with lock:
-                running.pop(run.name)
-                states[run.name] = study.status(run_dir)
-                if code != 0:
-                    failed.append(run.name)
-
-    total = sum(sizes.values())
-    logged = lambda: sum(sizes[r.name] * _fraction(out, r) for r in planned)
-    bar = tqdm(total=total, initial=logged(), unit="member-step", unit_scale=True,
-               dynamic_ncols=True, desc="study")
-    threads = [threading.Thread(target=worker, args=(slot,), daemon=True) for slot in slots]
-    for thread in threads:
-        thread.start()
-    while any(thread.is_alive() for thread in threads):
-        time.sleep(poll_s)
-        with lock:
-            done = sum(state == "done" for state in states.values())
-            bar.set_postfix_str(f"done {done}, running {','.join(running) or '-'}, "
-                                f"left {len(queue)}", refresh=False)
-        bar.update(logged() - bar.n)
-    bar.close()
-    done = [name for name, state in states.items() if state == "done"]
-    print(f"ctjax: {len(done)} of {len(planned)} runs done under {out}")
-    for name in failed:
-        print(f"ctjax: error: run {name} failed; see {out / 'logs' / (name + '.log')}",
-              file=sys.stderr)
-    if len(done) < len(planned) and not failed:
-        print(f"ctjax: continue with: python -m ctjax.reproduce table1 out={out}")
-    return 1 if failed else 0
-
-
-def _member_steps(run: study.StudyRun) -> int:
-    program = parse([*run.argv, "out=unused"]).program
-    return len(program.variants) * program.seeds * program.steps
-
-
-def _fraction(out: Path, run: study.StudyRun) -> float:
-    if study.status(out / run.name) == "done":
-        return 1.0
-    steps = parse([*run.argv, "out=unused"]).program.steps
-    return min(study.progress(out / run.name) / steps, 1.0)
-
-
 def table1(argv: list[str]) -> int:
     own, extra = _split(argv)
     if "out" not in own:
@@ -189,15 +83,46 @@ def table1(argv: list[str]) -> int:
     return run_study(out, planned, gpu_slots(_number(own, "gpus", int, 0)), time_limit)
 
 
+def build_report(directory: Path, to: Path | None = None, figures: bool = True) -> Path:
+    """Writes ``table1.md`` and, with ``figures``, the figures into ``to``
+    (``directory/report``). Raises ``ValueError``, writing nothing, when no run has finished."""
+    from ctjax.study import report as tables
+
+    runs = tables.load_study(directory)
+    if not runs:
+        raise ValueError(f"report: no finished run under {str(directory)!r}; a run is finished "
+                         "once it has its evaluations of the final window")
+    to = to or directory / "report"
+    to.mkdir(parents=True, exist_ok=True)
+    (to / "table1.md").write_text(tables.markdown(runs))
+    if figures:
+        from ctjax.study import figures as plots
+
+        plots.draw_all(runs, to)
+    return to
+
+
+def report(argv: list[str]) -> int:
+    directory = Path(argv[0])
+    to = next((Path(a.partition("=")[2]) for a in argv[1:] if a.startswith("to=")), None)
+    if not directory.is_dir():
+        raise ConfigError(f"report: {str(directory)!r} is not a directory; allowed: a study's "
+                          "out directory")
+    try:
+        written = build_report(directory, to)
+    except ValueError as error:
+        raise ConfigError(str(error)) from None
+    print(f"ctjax: report written to {written.absolute()}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     try:
         if argv[:1] == ["table1"]:
             return table1(argv[1:])
         if argv[:1] == ["report"] and len(argv) >= 2:
-            from ctjax import report
-
-            return report.main(argv[1:])
+            return report(argv[1:])
         raise ConfigError("usage: python -m ctjax.reproduce table1 out=DIR [key=value ...] | "
                           "report DIR")
     except ConfigError as error:

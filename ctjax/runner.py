@@ -23,6 +23,7 @@ reason (the command line's Ctrl-C).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import functools
 import json
 import time
@@ -38,6 +39,7 @@ from ctjax import config as configuration
 from ctjax.config import Config, ConfigError, schedule
 from ctjax.logs import EVAL_COLUMNS, TRAIN_COLUMNS, Table, log_segment
 from ctjax.members import Member, expand
+from ctjax.tasks import physics
 from ctjax.trainer import diverged, make_trainer
 
 EVALUATE = ("evaluate", None)
@@ -77,9 +79,19 @@ class Prepared:
     devices: int
 
 
+def with_physics_resolved(cfg: Config) -> Config:
+    """``cfg`` with ``physics.impl`` as it runs here (``auto`` resolved to ``jax`` or
+    ``warp``), so that the run directory records the physics in use."""
+    impl = physics.resolve(cfg.program.physics.impl)
+    program = dataclasses.replace(
+        cfg.program, physics=dataclasses.replace(cfg.program.physics, impl=impl))
+    return dataclasses.replace(cfg, program=program)
+
+
 def prepare(cfg: Config) -> Prepared:
     """Expands the members, starts the compiles, restores or initialises the state, and
     opens the run directory (writing only once the config has been checked)."""
+    cfg = with_physics_resolved(cfg)
     program, resume = cfg.program, cfg.run.resume is not None
     out = Path(cfg.run.out)
     if not resume:
@@ -125,11 +137,13 @@ def _ready(tree) -> None:
 
 def loop(prepared: Prepared, progress: Progress, should_stop: Callable[[], str | None]) -> dict:
     """Runs every segment left, logging and checkpointing; returns how it went:
-    ``{"step", "stopped" (a reason or None), "run_s"}``."""
+    ``{"step", "stopped" (a reason or None), "run_s", "eval_overflow"}`` (the evaluation
+    steps of this call whose physics overflowed)."""
     cfg, compiling, began = prepared.cfg, prepared.compiling, time.monotonic()
     program, settings = cfg.program, cfg.run
     who = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in prepared.members]
     state, run_s, step, stopped = prepared.state, 0.0, prepared.start, None
+    eval_overflow = 0
     last_saved, saved_at, learning_started = prepared.start, began, False
     for phase, length, end in schedule(program):
         if end <= prepared.start:
@@ -146,6 +160,7 @@ def loop(prepared: Prepared, progress: Progress, should_stop: Callable[[], str |
             metrics = {**metrics, **evaluate(state.agent, state.eval_key)}
         _ready(metrics)
         metrics = devices.fetch(metrics)
+        eval_overflow += int(np.sum(metrics.get("eval_overflow", 0)))
         run_s += time.perf_counter() - started - (compiling.waited_s - waited)
         if compiling.done and not was_done:
             progress(step, {"event": "compiled", "compile_s": compiling.compile_s,
@@ -176,12 +191,13 @@ def loop(prepared: Prepared, progress: Progress, should_stop: Callable[[], str |
     prepared.state = state
     prepared.eval_log.close()
     prepared.train_log.close()
-    return {"step": step, "stopped": stopped, "run_s": run_s}
+    return {"step": step, "stopped": stopped, "run_s": run_s, "eval_overflow": eval_overflow}
 
 
 def finish(prepared: Prepared, outcome: dict) -> dict | None:
     """Writes ``summary.json`` (also for a run that stopped early) and returns it."""
     health = devices.fetch({"nonfinite": prepared.state.env.nonfinite,  # by every process
+                            "overflow": prepared.state.env.overflow,
                             "diverged": jax.jit(jax.vmap(diverged))(prepared.state)})
     if not prepared.writes:
         return None
@@ -194,7 +210,9 @@ def finish(prepared: Prepared, outcome: dict) -> dict | None:
               "resumed_at": prepared.start, "devices": prepared.devices}
     summary = _summary(cfg, members, prepared.out, health, timing)
     summary.update(finished=outcome["stopped"] is None, step=outcome["step"],
-                   stopped=outcome["stopped"])
+                   stopped=outcome["stopped"],
+                   overflow={"train_steps": int(np.sum(health["overflow"])),
+                             "eval_steps": outcome["eval_overflow"]})
     (prepared.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 
@@ -225,6 +243,7 @@ def _summary(cfg, members, out, health, timing) -> dict:
               "return_mean": float(last[m.index]["return_mean"]),
               "return_std": float(last[m.index]["return_std"]),
               "nonfinite": int(health["nonfinite"][m.index]),
+              "overflow": int(health["overflow"][m.index]),
               "diverged": bool(health["diverged"][m.index])}
              for m in members if m.index in last]
     per_variant = {}
@@ -237,6 +256,9 @@ def _summary(cfg, members, out, health, timing) -> dict:
         "diverged_members": [row["member"] for row in final if row["diverged"]],
         "variants": {label: {"seeds": len(v), "return_mean": float(np.mean(v)),
                              "return_std": float(np.std(v))} for label, v in per_variant.items()},
+        "physics": {"impl": cfg.physics.impl, "iterations": cfg.physics.iterations,
+                    "ls_iterations": cfg.physics.ls_iterations},
+        "versions": physics.versions(),
         "timing": {**timing, "device": device.device_kind, "platform": device.platform,
                    "jax": jax.__version__, "peak_device_bytes": memory.get("peak_bytes_in_use")},
     }

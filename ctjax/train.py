@@ -17,6 +17,7 @@ from tqdm import tqdm
 from ctjax import config as configuration
 from ctjax import devices, runner
 from ctjax.config import Config, ConfigError
+from ctjax.tasks.physics import PhysicsError
 
 EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
@@ -95,11 +96,13 @@ class Console:
                 print(f"ctjax: stopped at step {step} ({info['stopped']}); continue with: "
                       f"python -m ctjax.train resume={out}")
             elif summary is not None:
-                timing = summary["timing"]
+                timing, overflow = summary["timing"], summary["overflow"]
                 print(f"ctjax: {summary['members']} members x {summary['steps']} steps, "
-                      f"compile {timing['compile_s']:.1f} s (waited "
-                      f"{timing['compile_wait_s']:.1f} s), "
-                      f"{timing['member_steps_per_s']:.0f} member-steps/s; wrote {out}")
+                      f"{summary['physics']['impl']} physics, compile {timing['compile_s']:.1f} s "
+                      f"(waited {timing['compile_wait_s']:.1f} s), "
+                      f"{timing['member_steps_per_s']:.0f} member-steps/s, physics overflows "
+                      f"{overflow['train_steps']} (evaluation {overflow['eval_steps']}); "
+                      f"wrote {out}")
 
 
 def _count(number: int, noun: str) -> str:
@@ -149,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg = Config.parse(argv)
         with Interrupts() as interrupts:
             runner.run(cfg, Console(cfg, enabled=devices.is_first_process()), interrupts.reason)
-    except ConfigError as error:
+    except (ConfigError, PhysicsError) as error:
         print(f"ctjax: error: {error}", file=sys.stderr)
         return 2
     return EXIT_CODES[interrupts.received] if interrupts.received else 0

@@ -26,10 +26,10 @@ from ctjax import buffer as replay
 from ctjax.agent import Agent
 from ctjax.buffer import Buffer, Transition
 from ctjax.config import Program
-from ctjax.envs import Env, EnvState, StepOutput, all_finite
-from ctjax.tasks import make_env
 from ctjax.evaluate import make_evaluate
-from ctjax.members import MemberParams, uses_mixing
+from ctjax.members import MemberParams, uses_mixing, variants
+from ctjax.tasks import make_env, physics
+from ctjax.tasks.interface import Env, EnvState, StepOutput, all_finite
 from ctjax.sac import make_sac
 from ctjax.td3 import make_td3
 from ctjax.transitions import Mixer, MixingState, make_mixer
@@ -65,13 +65,27 @@ def make_agent(cfg: Program, obs_size: int, action_size: int) -> Agent:
                     explore_noise=cfg.td3.explore_noise, **common)
 
 
-def make_trainer(cfg: Program, env: Env | None = None) -> Trainer:
-    env = env or make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations,
-                          cfg.physics.episode_length)
+def make_envs(cfg: Program) -> tuple[Env, Env]:
+    """The task for training and for evaluation. Under JAX physics they are one env; MuJoCo
+    Warp sizes its contact room by the worlds stepped together: the members while training,
+    the members' evaluation episodes while evaluating."""
+    impl = physics.resolve(cfg.physics.impl)
+    members = cfg.seeds * len(variants(cfg))
+    build = lambda worlds: make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations,
+                                    cfg.physics.episode_length, impl, worlds)
+    env = build(members)
+    return env, (env if impl == "jax" else build(members * cfg.eval.episodes))
+
+
+def make_trainer(cfg: Program, env: Env | None = None, eval_env: Env | None = None) -> Trainer:
+    """The per-member programs of ``cfg``; ``env`` (and ``eval_env``, by default ``env``)
+    replace the task that ``cfg`` names."""
+    if env is None:
+        env, eval_env = make_envs(cfg)
     agent = make_agent(cfg, env.obs_size, env.action_size)
     mixer: Mixer = make_mixer(env.obs_size, env.action_size, cfg.train.hidden, cfg.ct.disc_lr,
                               cfg.ct.beta_lr, cfg.ct.beta_min)
-    run_episodes = make_evaluate(env, agent.act, cfg.eval.episodes)
+    run_episodes = make_evaluate(eval_env or env, agent.act, cfg.eval.episodes)
     capacity = min(cfg.train.buffer_size, cfg.steps)
     batch_size = cfg.train.batch_size
     mixing_used = uses_mixing(cfg)
@@ -139,10 +153,12 @@ def make_trainer(cfg: Program, env: Env | None = None) -> Trainer:
 
     def evaluate(agent_state: Any, eval_key: jax.Array) -> dict:
         """``eval.episodes`` deterministic episodes of the policy in ``agent_state`` (a
-        chunk's ``state.agent``, with its ``state.eval_key``): ``eval_returns`` [episodes].
+        chunk's ``state.agent``, with its ``state.eval_key``): ``eval_returns`` [episodes], and
+        ``eval_overflow``, the evaluation's steps whose physics overflowed.
         It reads no other part of the state, so that the run may evaluate a copy of the
         policy while the next chunk, which donates the state, runs."""
-        return {"eval_returns": run_episodes(agent_state, eval_key)}
+        returns, overflow = run_episodes(agent_state, eval_key)
+        return {"eval_returns": returns, "eval_overflow": overflow}
 
     return Trainer(init=init, warmup=warmup, learn=learn, evaluate=evaluate)
 
@@ -164,6 +180,7 @@ def _summarise(metrics: dict, state: TrainState) -> dict:
     summary["train_return"] = jnp.where(
         episodes > 0, metrics["return_sum"].sum() / jnp.maximum(episodes, 1), jnp.nan)
     summary["nonfinite"] = state.env.nonfinite
+    summary["overflow"] = state.env.overflow
     summary["diverged"] = diverged(state)
     summary["step"] = state.step
     return summary

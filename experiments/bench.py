@@ -31,7 +31,6 @@ import platform
 import subprocess
 import time
 from functools import partial
-from importlib import metadata
 from pathlib import Path
 
 import jax
@@ -39,7 +38,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from ctjax import buffer as replay
-from ctjax import config, devices, envs, programs, tasks, trainer, transitions
+from ctjax import config, devices, programs, tasks, trainer, transitions
+from ctjax.tasks import brax_mjx, interface, physics
 from ctjax.members import expand
 
 
@@ -57,8 +57,7 @@ def _host_cpu() -> str:
 def provenance() -> dict:
     commit = os.environ.get("CTJAX_COMMIT") or subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    versions = {name: metadata.version(name) for name in
-                ("jax", "jaxlib", "flax", "optax", "brax", "mujoco-mjx", "mujoco")}
+    versions = physics.versions()
     return {"card": jax.devices()[0].device_kind, "devices": jax.device_count(),
             "platform": jax.devices()[0].platform, "commit": commit or "unknown",
             "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
@@ -176,7 +175,8 @@ def measure(cfg: config.Program, chunk: int, built: trainer.Trainer | None = Non
             for phase, length in keys if phase != "init"}
     stats = jax.devices()[0].memory_stats() or {}
     return {
-        "env": cfg.env, "algo": cfg.algo, "members": m, "devices": sharding.mesh.size,
+        "env": cfg.env, "impl": physics.resolve(cfg.physics.impl), "algo": cfg.algo,
+        "members": m, "devices": sharding.mesh.size,
         "chunk": chunk, "eval_every": cfg.eval.every, "eval_episodes": cfg.eval.episodes,
         "solver": [cfg.physics.iterations, cfg.physics.ls_iterations],
         "build_s": round(build_s, 2), "init_s": round(init_s, 3),
@@ -193,6 +193,8 @@ def measure(cfg: config.Program, chunk: int, built: trainer.Trainer | None = Non
         **temp,
         "peak_bytes_in_use": stats.get("peak_bytes_in_use"),
         "eval_return_mean": float(np.mean(np.asarray(evaluation["eval_returns"]))),
+        "overflow_steps": int(np.sum(np.asarray(metrics["overflow"])))
+        + int(np.sum(np.asarray(evaluation["eval_overflow"]))),
         "critic_loss": float(np.mean(np.asarray(metrics["critic_loss"]))),
     }
 
@@ -269,18 +271,18 @@ class _Patched:
             setattr(module, name, value)
 
 
-def _frozen_env(env: envs.Env) -> envs.Env:
+def _frozen_env(env: interface.Env) -> interface.Env:
     """An env whose step returns the current state and a fixed output: no physics."""
     def step(state, action, key):
         del key
-        out = envs.StepOutput(next_obs=state.obs + 0 * jnp.sum(action), reward=jnp.zeros(()),
+        out = interface.StepOutput(next_obs=state.obs + 0 * jnp.sum(action), reward=jnp.zeros(()),
                               terminated=jnp.array(False), truncated=jnp.array(False),
                               finite=jnp.array(True), episode_return=jnp.zeros(()))
         return state, out
     return env._replace(step=step)
 
 
-def _never_ending(env: envs.Env) -> envs.Env:
+def _never_ending(env: interface.Env) -> interface.Env:
     """An env whose episodes end only at the time limit (nothing terminates)."""
     def advance(state, action):
         state, out = env.advance(state, action)
@@ -340,7 +342,7 @@ def brax_sac(args) -> None:
             lambda x: jnp.stack([x] * len(devs)), tree)
     results = Results(args.out, f"brax-sac-{args.env}", args)
     cfg = _cfg(args, args.env, "sac", 1)
-    env = envs.brax_environment(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
+    env = brax_mjx.brax_environment(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
     seen = []
     started = time.perf_counter()
     epoch_steps = args.chunk or 1000
@@ -365,12 +367,12 @@ def solver_setting(text: str, env: str) -> tuple[int, int]:
         iterations, ls = text.split("x")
         return int(iterations), int(ls)
     if env.startswith(tasks.GYM_PREFIX):
-        from ctjax import gym_tasks
+        from ctjax.tasks import gym as gym_tasks
 
         return gym_tasks.solver_defaults(env[len(tasks.GYM_PREFIX):])
     from brax import envs as brax_envs
 
-    options = brax_envs.get_environment(envs.BRAX_NAMES[env], backend="mjx").sys.opt
+    options = brax_envs.get_environment(brax_mjx.BRAX_NAMES[env], backend="mjx").sys.opt
     return int(options.iterations), int(options.ls_iterations)
 
 
@@ -405,13 +407,13 @@ def _against_gymnasium(name: str, iterations: int, ls: int) -> dict:
     """For a Gymnasium-family task: the one-step errors against Gymnasium at this setting."""
     if not name.startswith(tasks.GYM_PREFIX):
         return {}
-    from ctjax import gym_check
+    from ctjax.tasks import gym_check
 
     errors = gym_check.one_step_errors(name[len(tasks.GYM_PREFIX):], 1000, 0, iterations, ls)
     return {"one_step_states": 1000, **gym_check.summary(errors)}
 
 
-def _random_rollout(env: envs.Env, count: int, steps: int, key: jax.Array) -> dict:
+def _random_rollout(env: interface.Env, count: int, steps: int, key: jax.Array) -> dict:
     reset_key, run_key = jax.random.split(key)
     states = jax.vmap(env.reset)(jax.random.split(reset_key, count))
 

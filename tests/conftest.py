@@ -11,7 +11,7 @@ import pytest
 
 from ctjax import runner, trainer
 from ctjax.train import main
-from ctjax.envs import Env, EnvState, StepOutput, autoreset
+from ctjax.tasks.interface import Env, EnvState, StepOutput, autoreset
 
 # Tests run few steps, so XLA's CPU backend need not optimise much: optimisation level 0, and
 # fusions compiled by the older loop emitters, which compile MJX several times faster and run
@@ -41,7 +41,7 @@ def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7) ->
         obs = jax.random.uniform(key, (obs_size,), minval=-0.1, maxval=0.1)
         zero = jnp.zeros((), jnp.int32)
         return EnvState(physics=obs, obs=obs, t=zero, episode_return=jnp.zeros(()),
-                        nonfinite=zero)
+                        nonfinite=zero, overflow=zero)
 
     def advance(state, action):
         push = jnp.zeros(obs_size).at[:action_size].set(action)
@@ -51,7 +51,7 @@ def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7) ->
         truncated = ~terminated & (state.t + 1 >= episode_length)
         returned = state.episode_return + reward
         new = EnvState(physics=next_obs, obs=next_obs, t=state.t + 1, episode_return=returned,
-                       nonfinite=state.nonfinite)
+                       nonfinite=state.nonfinite, overflow=state.overflow)
         out = StepOutput(next_obs=next_obs, reward=reward, terminated=terminated,
                          truncated=truncated, finite=jnp.array(True),
                          episode_return=jnp.where(terminated | truncated, returned, 0.0))

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from brax.mjx import pipeline as brax_pipeline
 
-from ctjax.envs import brax_environment, carried, kinematic_init, make_env, pipeline_state
-from ctjax.solver import SOLVER_DEFAULTS
+from ctjax.tasks.brax_mjx import (brax_environment, carried, kinematic_init, make_env,
+                                  pipeline_state)
+from ctjax.tasks.solver import SOLVER_DEFAULTS
 
 LIMIT = 5
 # The tests against Brax's own env share its compiled reset and step, one worker per env.

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from ctjax import gym_check, gym_tasks
+from ctjax.tasks import gym as gym_tasks
+from ctjax.tasks import gym_check
 from ctjax.train import main
 
 NAMES = ("hopper", "walker", "ant", "cheetah")

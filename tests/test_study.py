@@ -8,7 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ctjax import config, report, reproduce, study
+from ctjax import config, reproduce
+from ctjax.study import plan as study
+from ctjax.study import report, runner
 
 RESULTS = Path(__file__).resolve().parents[1] / "experiments" / "results" / "paper"
 
@@ -68,9 +70,9 @@ def test_bad_study_input_is_one_line_and_writes_nothing(argv, message, tmp_path,
 
 
 def test_one_worker_per_visible_gpu_and_one_without_gpus():
-    assert reproduce.gpu_slots(None, {"CUDA_VISIBLE_DEVICES": "2,3"}) == ["2", "3"]
-    assert reproduce.gpu_slots(1, {"CUDA_VISIBLE_DEVICES": "2,3"}) == [None]
-    assert reproduce.gpu_slots(None, {"CUDA_VISIBLE_DEVICES": ""}) == [None]
+    assert runner.gpu_slots(None, {"CUDA_VISIBLE_DEVICES": "2,3"}) == ["2", "3"]
+    assert runner.gpu_slots(1, {"CUDA_VISIBLE_DEVICES": "2,3"}) == [None]
+    assert runner.gpu_slots(None, {"CUDA_VISIBLE_DEVICES": ""}) == [None]
 
 
 def test_iqm_is_the_mean_of_the_middle_half():
@@ -136,7 +138,7 @@ def test_the_effect_during_learning_compares_the_seeds_at_each_evaluated_step(tm
 
 
 def test_the_report_rebuilds_the_committed_table_byte_for_byte(tmp_path):
-    written = report.build(RESULTS, tmp_path, figures=False)
+    written = reproduce.build_report(RESULTS, tmp_path, figures=False)
     assert (written / "table1.md").read_bytes() == (RESULTS / "report" / "table1.md").read_bytes()
 
 
@@ -151,7 +153,7 @@ def test_a_gymnasium_family_run_gets_its_own_table_and_curves_beside_the_brax_on
     study_dir = tmp_path / "study"
     for name in ("hopper-sac", "gym-hopper-sac"):  # the committed run, twice, for the layout
         shutil.copytree(RESULTS / "hopper-sac", study_dir / name)
-    written = report.build(study_dir, tmp_path / "report")
+    written = reproduce.build_report(study_dir, tmp_path / "report")
     text = (written / "table1.md").read_text()
     brax, gym = text.split("## Gymnasium's v4 tasks on MJX\n")
     assert "Finished runs: hopper-sac, gym-hopper-sac." in brax

@@ -1,4 +1,4 @@
-"""The study's figures, drawn from :class:`ctjax.report.RunLogs`: evaluation curves with 95%
+"""The study's figures, drawn from :class:`ctjax.logs.RunLogs`: evaluation curves with 95%
 bootstrap CI bands (the paper's Figs 3-4), the ablations beside SAC and SAC+c.t. (Figs 2, 5,
 6), and beta and the distance over training. Needs matplotlib (``pip install -e '.[report]'``).
 """
@@ -14,7 +14,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import stats  # noqa: E402
 
-from ctjax import report, study  # noqa: E402
+from ctjax.logs import RunLogs  # noqa: E402
+from ctjax.study import plan as study  # noqa: E402
+from ctjax.study.report import SEED  # noqa: E402
 
 CURVE_RESAMPLES = 2000
 ABLATION_COLORS = ("tab:orange", "tab:green", "tab:red")
@@ -26,12 +28,12 @@ def band(values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if values.shape[0] < 2:
         return mean, mean, mean
     result = stats.bootstrap((values,), np.mean, axis=0, n_resamples=CURVE_RESAMPLES,
-                             method="percentile", random_state=report.SEED)
+                             method="percentile", random_state=SEED)
     low, high = result.confidence_interval
     return mean, np.nan_to_num(low, nan=mean), np.nan_to_num(high, nan=mean)
 
 
-def curve(ax, logs: report.RunLogs, variant: str, label: str | None = None, **style) -> None:
+def curve(ax, logs: RunLogs, variant: str, label: str | None = None, **style) -> None:
     steps = sorted(logs.evals[variant])
     values = np.stack([logs.evals[variant][s] for s in steps], axis=1)
     mean, low, high = band(values)
@@ -40,7 +42,7 @@ def curve(ax, logs: report.RunLogs, variant: str, label: str | None = None, **st
     ax.fill_between(x, low, high, color=line.get_color(), alpha=0.2, linewidth=0)
 
 
-def learning_curves(runs: dict[str, report.RunLogs], learner: str, path: Path,
+def learning_curves(runs: dict[str, RunLogs], learner: str, path: Path,
                     family: str = "") -> None:
     """One panel per env: the base learner and its c.t. variant (Figs 3-4), for the task
     family whose runs' names start with ``family``."""
@@ -53,13 +55,13 @@ def learning_curves(runs: dict[str, report.RunLogs], learner: str, path: Path,
             ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes)
             continue
         for algo in (study.BASE[learner], study.MAIN[learner]):
-            curve(ax, logs, algo, report.NAMES[algo])
+            curve(ax, logs, algo, study.NAMES[algo])
         ax.legend(fontsize=8)
     axes[0].set_ylabel("evaluation return")
     _save(fig, path)
 
 
-def ablation_curves(runs: dict[str, report.RunLogs], path: Path) -> None:
+def ablation_curves(runs: dict[str, RunLogs], path: Path) -> None:
     """Rows: envs with a SAC run; columns: the ablation figures, each beside SAC and
     SAC+c.t. (m = 0.1)."""
     envs = [env for env in study.ENVS if f"{env}-sac" in runs] or ["none"]
@@ -82,7 +84,7 @@ def ablation_curves(runs: dict[str, report.RunLogs], path: Path) -> None:
     _save(fig, path)
 
 
-def temperature_curves(runs: dict[str, report.RunLogs], path: Path) -> None:
+def temperature_curves(runs: dict[str, RunLogs], path: Path) -> None:
     """Beta (top) and the mean distance (bottom) over training per run and tuned variant, the
     mean over seeds."""
     names = list(runs) or ["none"]
@@ -94,7 +96,7 @@ def temperature_curves(runs: dict[str, report.RunLogs], path: Path) -> None:
             ax.set_title(f"{name}: {key}")
             if logs is None:
                 continue
-            for variant in report.TUNED:
+            for variant in study.TUNED:
                 if variant in logs.train:
                     series = logs.train[variant][key]
                     steps = sorted(series)
@@ -111,10 +113,10 @@ def temperature_curves(runs: dict[str, report.RunLogs], path: Path) -> None:
     _save(fig, path)
 
 
-def draw_all(runs: dict[str, report.RunLogs], to: Path) -> None:
+def draw_all(runs: dict[str, RunLogs], to: Path) -> None:
     """Every figure; the curves of a task family other than the first only once it has runs
     (``curves-gym-sac.png``)."""
-    for family in report.families(runs):
+    for family in study.families(runs):
         for learner in study.LEARNERS:
             learning_curves(runs, learner, to / f"curves-{family}{learner}.png", family)
     ablation_curves(runs, to / "ablations.png")

@@ -1,13 +1,10 @@
-"""Brax MJX locomotion tasks as pure ``reset``/``step`` functions with a time limit.
+"""Brax's MJX locomotion tasks (hopper, walker, ant, cheetah) as an :class:`Env`.
 
-What the wrapper adds to Brax's environments:
-- termination (the body fell) and truncation (the time limit ran out) are kept apart;
-- the true last observation of an episode is returned as ``next_obs``; the reset observation
-  that follows it is nobody's successor;
-- every episode end is followed by a fresh reset drawn with the key passed to ``step``;
-- a non-finite physics state ends the episode, is counted, and is flagged ``finite=False`` so
-  that the caller keeps it out of the replay buffer;
+What the wrapper adds to Brax's environments, beside the shared rules of
+:mod:`ctjax.tasks.interface`:
 - the MJX solver's ``iterations`` and ``ls_iterations`` are set per env;
+- the physics steps under MJX's JAX or Warp implementation (``physics.impl``); Brax's task
+  code (reward, observation, termination) is the same under both;
 - the state carried from step to step, and from one physics frame to the next within a step,
   is MJX's persistent state only (``Physics``), not the whole ``mjx.Data``: every other field
   is recomputed by the next ``mjx.step``;
@@ -16,37 +13,26 @@ What the wrapper adds to Brax's environments:
 
 from __future__ import annotations
 
-import contextlib
-import io
-import re
-import sys
+import copy
 import warnings
-from typing import Any, Callable, NamedTuple
+from typing import Callable
 
 import chex
 import jax
 import jax.numpy as jnp
 from flax import struct
 
-from ctjax.solver import SOLVER_DEFAULTS
+from ctjax.tasks import physics as implementations
+from ctjax.tasks.interface import (Env, EnvState, StepOutput, all_finite, autoreset,
+                                   finish_step, initial_state)
+from ctjax.tasks.solver import SOLVER_DEFAULTS
 
-# MJX prints these on stdout when the optional warp backend is absent, and Brax warns that it
-# is no longer maintained (ctjax uses its MJX models and pipeline, which MJX maintains); both
-# come on every run. Exactly these are silenced; other output and warnings pass.
-WARP_NOTICE = re.compile(r"^Failed to import (mujoco_)?warp: .*\n?", re.MULTILINE)
+# Brax warns that it is no longer maintained (ctjax uses its MJX models and task code, which
+# MJX maintains) on every run; exactly this warning is silenced.
 warnings.filterwarnings("ignore", message="Brax System, piplines and environments are not "
                         "actively being maintained", category=UserWarning)
 
-
-@contextlib.contextmanager
-def _without_warp_notice():
-    printed = io.StringIO()
-    with contextlib.redirect_stdout(printed):
-        yield
-    sys.stdout.write(WARP_NOTICE.sub("", printed.getvalue()))
-
-
-with _without_warp_notice():
+with implementations.without_warp_notice():
     from brax.base import Motion, Transform
     from brax.envs.base import State as BraxState
     from brax.mjx import pipeline as brax_pipeline
@@ -76,7 +62,20 @@ def carried(pipeline_state) -> Physics:
                    x=pipeline_state.x)
 
 
-def pipeline_state(sys, physics: Physics):
+def after_step(data) -> Physics:
+    """The persistent part of MJX data that ``mjx.step`` returned."""
+    return Physics(qpos=data.qpos, qvel=data.qvel, act=data.act,
+                   qacc_warmstart=data.qacc_warmstart, time=data.time,
+                   x=Transform(pos=data.xpos[1:], rot=data.xquat[1:]))
+
+
+class PipelineState(brax_pipeline.State):  # a dataclass and pytree, as MJX's classes make it
+    """Brax's MJX pipeline state, and whether the step that made it overflowed MuJoCo Warp's
+    capacity (the tasks' code passes the pipeline state through untouched)."""
+    overflow: jax.Array
+
+
+def pipeline_state(sys, physics: Physics, overflow=False) -> PipelineState:
     """A Brax MJX pipeline state holding ``physics``; its derived fields are ``mjx.make_data``'s
     zeros (``xd`` too), which the next ``mjx.step`` overwrites before anything reads them."""
     data = mjx.make_data(sys).replace(qpos=physics.qpos, qvel=physics.qvel, act=physics.act,
@@ -86,81 +85,9 @@ def pipeline_state(sys, physics: Physics):
     contact = data._impl.contact if hasattr(data, "_impl") else data.contact
     fields["contact"] = brax_pipeline._reformat_contact(sys, contact)
     still = jnp.zeros_like(physics.x.pos)
-    return brax_pipeline.State(q=data.qpos, qd=data.qvel, x=physics.x,
-                               xd=Motion(vel=still, ang=still), **fields)
-
-
-@struct.dataclass
-class EnvState:
-    physics: Any  # the env's persistent state: ``Physics`` for the MJX tasks
-    obs: jax.Array  # [obs_size] float32
-    t: jax.Array  # int32 steps taken in this episode
-    episode_return: jax.Array  # float32 return so far in this episode
-    nonfinite: jax.Array  # int32 episodes ended by a non-finite physics state, ever
-
-
-@struct.dataclass
-class StepOutput:
-    next_obs: jax.Array  # [obs_size] the true s_{t+1}, also at an episode's last step
-    reward: jax.Array  # float32
-    terminated: jax.Array  # bool: the body fell (bootstrap mask)
-    truncated: jax.Array  # bool: the time limit ran out (or the physics went non-finite)
-    finite: jax.Array  # bool: False drops this transition from the buffer
-    episode_return: jax.Array  # float32 return of the episode that ended here, else 0
-
-    @property
-    def ended(self) -> jax.Array:
-        return self.terminated | self.truncated
-
-
-class Env(NamedTuple):
-    name: str
-    obs_size: int
-    action_size: int
-    episode_length: int
-    reset: Callable[[jax.Array], EnvState]  # key -> state
-    advance: Callable[[EnvState, jax.Array], tuple[EnvState, StepOutput]]  # no reset
-    step: Callable[[EnvState, jax.Array, jax.Array], tuple[EnvState, StepOutput]]  # resets
-
-
-def all_finite(*trees) -> jax.Array:
-    """True when every leaf of every tree is finite (a scalar bool)."""
-    leaves = jax.tree.leaves(trees)
-    return jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in leaves]))
-
-
-def finish_step(state: EnvState, physics: Any, obs: jax.Array, reward: jax.Array,
-                terminated: jax.Array, finite: jax.Array,
-                episode_length: int) -> tuple[EnvState, StepOutput]:
-    """One step's next state and output from the task's raw ``obs``, ``reward`` and
-    ``terminated``: a non-finite step (``finite`` False) gives zeros, is counted and ends the
-    episode as a truncation, as the time limit does."""
-    reward = jnp.where(finite, reward, 0.0)
-    next_obs = jnp.where(finite, obs, 0.0)
-    terminated = finite & terminated
-    truncated = ~terminated & ((state.t + 1 >= episode_length) | ~finite)
-    episode_return = state.episode_return + reward
-    ended = terminated | truncated
-    next_state = EnvState(physics=physics, obs=next_obs, t=state.t + 1,
-                          episode_return=episode_return,
-                          nonfinite=state.nonfinite + (~finite).astype(jnp.int32))
-    output = StepOutput(next_obs=next_obs, reward=reward, terminated=terminated,
-                        truncated=truncated, finite=finite,
-                        episode_return=jnp.where(ended, episode_return, 0.0))
-    return next_state, output
-
-
-def autoreset(reset: Callable[[jax.Array], EnvState],
-              advance: Callable[[EnvState, jax.Array], tuple[EnvState, StepOutput]]):
-    """``step(state, action, key)``: ``advance``, then a fresh reset seeded by ``key`` wherever
-    the episode ended. The non-finite counter carries over the reset."""
-    def step(state: EnvState, action: jax.Array, key: jax.Array) -> tuple[EnvState, StepOutput]:
-        stepped, output = advance(state, action)
-        fresh = reset(key).replace(nonfinite=stepped.nonfinite)
-        next_state = jax.tree.map(lambda new, old: jnp.where(output.ended, new, old),
-                                  fresh, stepped)
-        return next_state, output
-    return step
+    return PipelineState(q=data.qpos, qd=data.qvel, x=physics.x,
+                         xd=Motion(vel=still, ang=still), overflow=jnp.asarray(overflow),
+                         **fields)
 
 
 def brax_environment(name: str, iterations: int | None = None,
@@ -202,36 +129,55 @@ def kinematic_init(sys) -> Callable:
     return init
 
 
-def physics_frames(brax_env) -> Callable:
+def warp_model(sys):
+    """The MjModel behind Brax's System ``sys`` with the solver options Brax's task code set
+    on ``sys`` (timestep, solver, flags, iterations), for MuJoCo Warp."""
+    model = copy.deepcopy(sys.mj_model)
+    for name in ("timestep", "solver", "disableflags", "iterations", "ls_iterations"):
+        setattr(model.opt, name, type(getattr(model.opt, name))(getattr(sys.opt, name)))
+    return model
+
+
+def physics_frames(brax_env, name: str, impl: str, worlds: int) -> Callable:
     """A ``pipeline_step`` for Brax's MJX envs whose loop over the task's physics frames
-    carries ``Physics`` instead of the whole pipeline state; each frame is Brax's own
-    ``mjx.step`` of the state rebuilt from it. The result holds the last frame's ``Physics``
-    (the tasks' reward and observation read its positions, velocities and body frames) and
-    zeros in every derived field. A smaller loop carry compiles faster, and JAX batches the
-    loop's body once instead of twice (the zeros would enter it unbatched and leave batched)."""
+    carries ``Physics`` instead of the whole pipeline state; each frame is ``mjx.step`` of
+    MJX data rebuilt from it under ``impl``, with the action as the control, as Brax's own
+    pipeline step does. The result holds the last frame's ``Physics`` (the tasks' reward and
+    observation read its positions, velocities and body frames), zeros in every derived field,
+    and whether any frame overflowed. A smaller loop carry compiles faster, and JAX batches
+    the loop's body once instead of twice (the zeros would enter it unbatched and leave
+    batched)."""
     sys = brax_env.sys
     frames = int(round(float(brax_env.dt / sys.opt.timestep)))
+    if impl == "warp":
+        model, blank = implementations.put(warp_model(sys), impl, name, worlds)
+    else:
+        model, blank = sys, mjx.make_data(sys)
 
     def step(state, action: jax.Array):
-        def frame(physics: Physics, _):
-            return carried(brax_pipeline.step(sys, pipeline_state(sys, physics), action)), None
-        physics, _ = jax.lax.scan(frame, carried(state), (), frames)
-        return pipeline_state(sys, physics)
+        def frame(carry, _):
+            physics, overflow = carry
+            data = mjx.step(model, blank.replace(
+                qpos=physics.qpos, qvel=physics.qvel, act=physics.act,
+                qacc_warmstart=physics.qacc_warmstart, time=physics.time, ctrl=action))
+            return (after_step(data), overflow | implementations.overflowed(data)), None
+        start = (carried(state), jnp.zeros((), bool))
+        (physics, overflow), _ = jax.lax.scan(frame, start, (), frames)
+        return pipeline_state(sys, physics, overflow)
     return step
 
 
 def make_env(name: str, iterations: int | None = None, ls_iterations: int | None = None,
-             episode_length: int = 1000) -> Env:
-    """Builds the task ``name`` (hopper, walker, ant, cheetah) on the MJX backend."""
+             episode_length: int = 1000, impl: str = "jax", worlds: int = 1) -> Env:
+    """Builds the task ``name`` (hopper, walker, ant, cheetah) on MJX's ``impl``
+    (``jax`` or ``warp``), sized for ``worlds`` envs stepped together."""
     brax_env = brax_environment(name, iterations, ls_iterations)
     brax_env.pipeline_init = kinematic_init(brax_env.sys)
-    brax_env.pipeline_step = physics_frames(brax_env)
+    brax_env.pipeline_step = physics_frames(brax_env, name, impl, worlds)
 
     def reset(key: jax.Array) -> EnvState:
         started = brax_env.reset(key)
-        zero = jnp.zeros((), jnp.int32)
-        return EnvState(physics=carried(started.pipeline_state), obs=started.obs, t=zero,
-                        episode_return=jnp.zeros(()), nonfinite=zero)
+        return initial_state(carried(started.pipeline_state), started.obs)
 
     def advance(state: EnvState, action: jax.Array) -> tuple[EnvState, StepOutput]:
         """One env step with no reset: an ended episode's state is left where it ended."""
@@ -243,7 +189,7 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
         pipeline = stepped.pipeline_state
         finite = all_finite(stepped.obs, stepped.reward, pipeline.q, pipeline.qd)
         return finish_step(state, carried(pipeline), stepped.obs, stepped.reward,
-                           stepped.done > 0.5, finite, episode_length)
+                           stepped.done > 0.5, finite, pipeline.overflow, episode_length)
 
     # Brax's observation_size runs reset eagerly, op by op (half a minute on CPU); a shape
     # trace gives the same number for free.

@@ -10,7 +10,8 @@ the same task here:
 - the same frame skip, reset noise, observation, reward terms and healthy rules
   (:data:`TASKS`), and the time limit as a truncation;
 - a reset runs ``mjx.forward`` as Gymnasium's ``set_state`` runs ``mj_forward``, so that the
-  first step's solver warm start and the torso position the ant's reward reads are Gymnasium's.
+  first step's solver warm start and the torso position the ant's reward reads are Gymnasium's;
+- the physics steps under MJX's JAX or Warp implementation (``physics.impl``).
 
 The ant's forward reward reads the torso's ``xpos``, which MuJoCo computes at the start of each
 physics step (before integrating): the value kept in ``GymPhysics.torso_xy`` is the one left
@@ -33,9 +34,11 @@ import jax
 import jax.numpy as jnp
 import mujoco
 from flax import struct
-from mujoco import mjx
 
-from ctjax.envs import Env, EnvState, StepOutput, all_finite, autoreset, finish_step
+from ctjax.tasks import physics as implementations
+from ctjax.tasks.interface import (Env, EnvState, StepOutput, all_finite, autoreset,
+                                   finish_step, initial_state)
+from ctjax.tasks.physics import mjx
 
 
 @dataclass(frozen=True)
@@ -148,14 +151,15 @@ def reward_and_termination(task: Task, before_x, after_x, dt: float, action, qpo
 
 
 def make_env(name: str, iterations: int | None = None, ls_iterations: int | None = None,
-             episode_length: int = 1000) -> Env:
-    """Gymnasium's v4 task ``name`` (hopper, walker, ant, cheetah) on MJX."""
+             episode_length: int = 1000, impl: str = "jax", worlds: int = 1) -> Env:
+    """Gymnasium's v4 task ``name`` (hopper, walker, ant, cheetah) on MJX's ``impl``
+    (``jax`` or ``warp``), sized for ``worlds`` envs stepped together."""
     task, model = TASKS[name], load_model(name)
     if iterations is not None:
         model.opt.iterations = iterations
     if ls_iterations is not None:
         model.opt.ls_iterations = ls_iterations
-    sys = mjx.put_model(model)
+    sys, blank = implementations.put(model, impl, f"gym/{name}", worlds)
     dt = float(model.opt.timestep) * task.frame_skip
     init_qpos, init_qvel = jnp.asarray(model.qpos0), jnp.zeros(model.nv)
     body = (mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, task.forward_body)
@@ -170,7 +174,7 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
                           qacc_warmstart=data.qacc_warmstart, time=data.time, forward_xy=xy)
 
     def data_of(physics: GymPhysics, ctrl=None):
-        data = mjx.make_data(sys).replace(
+        data = blank.replace(
             qpos=physics.qpos, qvel=physics.qvel, act=physics.act,
             qacc_warmstart=physics.qacc_warmstart, time=physics.time)
         return data if ctrl is None else data.replace(ctrl=ctrl)
@@ -185,13 +189,11 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
                                                   maxval=noise)
         else:
             qvel = init_qvel + noise * jax.random.normal(velocity_key, (model.nv,))
-        data = mjx.forward(sys, mjx.make_data(sys).replace(qpos=qpos, qvel=qvel))
+        data = mjx.forward(sys, blank.replace(qpos=qpos, qvel=qvel))
         # mjx.forward normalises the ant's quaternion in qpos; mj_forward leaves it as drawn,
         # and Gymnasium observes it so (the first physics step normalises it in both).
         physics = carried(data).replace(qpos=qpos)
-        zero = jnp.zeros((), jnp.int32)
-        return EnvState(physics=physics, obs=observe(task, qpos, qvel), t=zero,
-                        episode_return=jnp.zeros(()), nonfinite=zero)
+        return initial_state(physics, observe(task, qpos, qvel))
 
     def advance(state: EnvState, action: jax.Array) -> tuple[EnvState, StepOutput]:
         """One env step (``frame_skip`` physics steps) with no reset."""
@@ -207,7 +209,8 @@ def make_env(name: str, iterations: int | None = None, ls_iterations: int | None
             physics.qpos, physics.qvel)
         obs = observe(task, physics.qpos, physics.qvel)
         finite = all_finite(obs, reward, physics.qpos, physics.qvel)
-        return finish_step(state, physics, obs, reward, terminated, finite, episode_length)
+        return finish_step(state, physics, obs, reward, terminated, finite,
+                           implementations.overflowed(data), episode_length)
 
     reset, advance = jax.jit(reset), jax.jit(advance)
     obs_size = model.nq - task.obs_start + model.nv

@@ -1,6 +1,9 @@
 """ctjax's Gymnasium-family tasks checked against Gymnasium itself (CPU MuJoCo): states from a
 Gymnasium trajectory under random actions, each stepped once by both with the same action.
-Used by the tests and by ``experiments/bench.py solver``; needs ``gymnasium[mujoco]``."""
+Used by the tests and by ``experiments/bench.py solver``; needs ``gymnasium[mujoco]``.
+
+    python -m ctjax.tasks.gym_check --count 1000 --impl warp --out one-step-warp.json
+"""
 
 from __future__ import annotations
 
@@ -10,8 +13,9 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ctjax.envs import EnvState
-from ctjax.gym_tasks import TASKS, GymPhysics, make_env
+from ctjax.tasks import physics
+from ctjax.tasks.gym import TASKS, GymPhysics, make_env
+from ctjax.tasks.interface import EnvState
 
 GYMNASIUM_IDS = {"hopper": "Hopper-v4", "walker": "Walker2d-v4", "ant": "Ant-v4",
                  "cheetah": "HalfCheetah-v4"}
@@ -64,22 +68,25 @@ def states_of(rows: dict[str, np.ndarray], obs_size: int, t: int = 0) -> EnvStat
         forward_xy=jnp.asarray(rows["forward_xy"], jnp.float32))
     return EnvState(physics=physics, obs=jnp.zeros((count, obs_size)),
                     t=jnp.full(count, t, jnp.int32), episode_return=jnp.zeros(count),
-                    nonfinite=jnp.zeros(count, jnp.int32))
+                    nonfinite=jnp.zeros(count, jnp.int32), overflow=jnp.zeros(count, jnp.int32))
 
 
 def one_step_errors(name: str, count: int = 200, seed: int = 0, iterations=None,
-                    ls_iterations=None) -> dict:
+                    ls_iterations=None, impl: str = "jax") -> dict:
     """Each state's error of ctjax's next observation (max over its entries) and reward, and
-    whether ``terminated`` agrees, against Gymnasium's."""
+    whether ``terminated`` agrees, against Gymnasium's; ``overflow``: whether the step ran out
+    of MuJoCo Warp's capacity."""
     rows = trajectory(name, count, seed)
-    env = make_env(name, iterations, ls_iterations)
+    env = make_env(name, iterations, ls_iterations, impl=impl, worlds=count)
     states = states_of(rows, env.obs_size)
-    _, out = jax.jit(jax.vmap(env.advance))(states, jnp.asarray(rows["action"], jnp.float32))
-    out = jax.device_get(out)
+    out_state, out = jax.jit(jax.vmap(env.advance))(states,
+                                                    jnp.asarray(rows["action"], jnp.float32))
+    out_state, out = jax.device_get((out_state, out))
     return {"obs": np.abs(out.next_obs - rows["obs"]).max(axis=1),
             "reward": np.abs(out.reward - rows["reward"]),
             "terminated_agrees": out.terminated == rows["terminated"],
-            "terminated": rows["terminated"], "finite": out.finite}
+            "terminated": rows["terminated"], "finite": out.finite,
+            "overflow": np.asarray(out_state.overflow) > 0}
 
 
 def summary(errors: dict) -> dict:
@@ -89,12 +96,14 @@ def summary(errors: dict) -> dict:
             "reward_error_max": float(errors["reward"].max()),
             "reward_error_median": float(np.median(errors["reward"])),
             "terminated_disagreements": int((~errors["terminated_agrees"]).sum()),
-            "terminal_states": int(errors["terminated"].sum())}
+            "terminal_states": int(errors["terminated"].sum()),
+            "overflows": int(errors["overflow"].sum())}
 
 
 def main(argv: list[str] | None = None) -> None:
-    """``python -m ctjax.gym_check [--count N] [--out FILE] [NAME ...]``: the one-step errors
-    of each task (default: all four) as a table, and as JSON rows in ``--out``."""
+    """``python -m ctjax.tasks.gym_check [--count N] [--impl auto|jax|warp] [--out FILE]
+    [NAME ...]``: the one-step errors of each task (default: all four) as a table, and as
+    JSON rows in ``--out``."""
     import argparse
     import datetime
     import json
@@ -103,27 +112,28 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=main.__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", default=list(TASKS))
     parser.add_argument("--count", type=int, default=1000)
+    parser.add_argument("--impl", default="auto", choices=physics.IMPLS)
     parser.add_argument("--out", default=None)
     args = parser.parse_args(argv)
+    impl = physics.resolve(args.impl)
     rows = []
     print("| task | states | obs error max | median | reward error max | median | "
-          "terminated disagrees |\n| --- | --- | --- | --- | --- | --- | --- |")
+          "terminated disagrees | overflows |\n| --- | --- | --- | --- | --- | --- | --- | --- |")
     for name in args.names:
         row = {"task": f"gym/{name}", "states": args.count,
-               **summary(one_step_errors(name, args.count))}
+               "impl": impl, **summary(one_step_errors(name, args.count, impl=impl))}
         rows.append(row)
         print(f"| {row['task']} | {args.count} | {row['obs_error_max']:.2e} | "
               f"{row['obs_error_median']:.2e} | {row['reward_error_max']:.2e} | "
               f"{row['reward_error_median']:.2e} | {row['terminated_disagreements']} of "
-              f"{row['terminal_states']} terminal |", flush=True)
+              f"{row['terminal_states']} terminal | {row['overflows']} |", flush=True)
     if args.out:
         import gymnasium
-        import mujoco
 
         meta = {"date": datetime.date.today().isoformat(), "machine": platform.processor()
                 or platform.machine(), "device": jax.devices()[0].device_kind,
-                "jax": jax.__version__, "mujoco": mujoco.__version__,
-                "gymnasium": gymnasium.__version__}
+                "impl": impl, **physics.versions(), "gymnasium": gymnasium.__version__,
+                "matmul_precision": str(jax.config.jax_default_matmul_precision)}
         with open(args.out, "w") as file:
             json.dump({**meta, "rows": rows}, file, indent=2)
 

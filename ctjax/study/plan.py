@@ -34,6 +34,10 @@ VARIANTS = {
     "sac": ("sac", "sac_ct", *(label for labels in ABLATIONS.values() for label in labels)),
     "td3": ("td3", "td3_ct"),
 }
+NAMES = {"td3": "TD3", "td3_ct": "TD3+c.t.", "sac": "SAC", "sac_ct": "SAC+c.t."}
+# The variants whose beta is tuned by Eqs. 4-5, whose beta and distance the report follows.
+TUNED = ("sac_ct", "sac_ct[ct.tolerance=0.05]", "sac_ct[ct.tolerance=0.15]",
+         "sac_ct[ct.pairs=random]", "td3_ct")
 PROTOCOL = ("steps=200000", "eval.every=5000", "eval.episodes=10", "eval.final_window=5",
             "eval.final_every=1000")
 
@@ -56,6 +60,14 @@ def runs(envs=ENVS, learners=LEARNERS, seeds: int = 10, extra: tuple[str, ...] =
             argv = (f"env={env}", f"variants=[{variants}]", f"seeds={seeds}", *PROTOCOL, *extra)
             out.append(StudyRun(f"{env_file_name(env)}-{learner}", env, learner, argv))
     return out
+
+
+def families(names) -> list[str]:
+    """The task families a report covers, by run-name prefix (:data:`FAMILIES`): the first
+    always, each other once one of the run ``names`` has its prefix."""
+    first, *others = FAMILIES
+    return [first] + [family for family in others if any(name.startswith(family)
+                                                         for name in names)]
 
 
 def status(run_dir: Path) -> str:
