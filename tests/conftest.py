@@ -15,12 +15,20 @@ from ctjax.tasks.interface import Env, EnvState, StepOutput, autoreset
 
 # Tests run few steps, so XLA's CPU backend need not optimise much: optimisation level 0, and
 # fusions compiled by the older loop emitters, which compile MJX several times faster and run
-# it faster too. Set before any backend starts; subprocesses of the tests inherit it. XLA stops
-# at a flag it does not know, so a jax that drops either fails here first.
+# it faster too. Set before any backend starts (pytest configures before it collects);
+# subprocesses of the tests inherit it. XLA stops at a flag it does not know, so a jax that
+# drops either fails here first. The GPU group (``-m gpu``) runs on the device's newer jax and
+# leaves XLA's flags alone.
 OLDER_FUSION_EMITTERS = "--xla_cpu_use_fusion_emitters=false"
-os.environ["XLA_FLAGS"] = " ".join(filter(None, [os.environ.get("XLA_FLAGS"),
-                                                 "--xla_backend_optimization_level=0",
-                                                 OLDER_FUSION_EMITTERS]))
+
+
+def pytest_configure(config):
+    if config.option.markexpr == "gpu":
+        return
+    os.environ["XLA_FLAGS"] = " ".join(filter(None, [os.environ.get("XLA_FLAGS"),
+                                                     "--xla_backend_optimization_level=0",
+                                                     OLDER_FUSION_EMITTERS]))
+
 
 # Tests that build the same program (same env, shapes and settings; seeds are data) share its
 # compiled form across tests and xdist workers instead of compiling MJX again.
