@@ -31,13 +31,16 @@ def test_both_families_train_under_warp_by_default(tmp_path, env):
 
 
 @pytest.mark.parametrize("name", ["hopper", "walker", "ant", "gym/hopper"])
-def test_a_warp_step_agrees_with_the_jax_step(name):
+def test_a_warp_step_agrees_with_the_jax_step_where_both_solvers_converge(name):
+    """At 50 solver iterations, where each implementation's solver has converged: at Brax's
+    cheap settings, (2, 6) or (1, 4), the two solvers stop at different iterates (walker's
+    qpos then differ by up to 6e-3 after one step)."""
     worlds = 16
     keys = jax.random.split(jax.random.PRNGKey(0), worlds)
     actions = jax.random.uniform(jax.random.PRNGKey(1), (worlds, 8), minval=-1, maxval=1)
     qpos = {}
     for impl in ("jax", "warp"):
-        env = make_env(name, impl=impl, worlds=worlds)
+        env = make_env(name, 50, 50, impl=impl, worlds=worlds)
         state = jax.jit(jax.vmap(env.reset))(keys)
         state, out = jax.jit(jax.vmap(env.advance))(state, actions[:, :env.action_size])
         assert bool(jnp.all(out.finite)) and int(state.overflow.sum()) == 0
