@@ -82,7 +82,7 @@ class Prepared:
 def with_physics_resolved(cfg: Config) -> Config:
     """``cfg`` with ``physics.impl`` as it runs here (``auto`` resolved to ``jax`` or
     ``warp``), so that the run directory records the physics in use."""
-    impl = physics.resolve(cfg.program.physics.impl)
+    impl = physics.resolve(cfg.program.physics.impl, cfg.program.env)
     program = dataclasses.replace(
         cfg.program, physics=dataclasses.replace(cfg.program.physics, impl=impl))
     return dataclasses.replace(cfg, program=program)

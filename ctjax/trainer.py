@@ -69,7 +69,7 @@ def make_envs(cfg: Program) -> tuple[Env, Env]:
     """The task for training and for evaluation. Under JAX physics they are one env; MuJoCo
     Warp sizes its contact room by the worlds stepped together: the members while training,
     the members' evaluation episodes while evaluating."""
-    impl = physics.resolve(cfg.physics.impl)
+    impl = physics.resolve(cfg.physics.impl, cfg.env)
     members = cfg.seeds * len(variants(cfg))
     build = lambda worlds: make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations,
                                     cfg.physics.episode_length, impl, worlds)

@@ -22,6 +22,7 @@ TINY = ["steps=120", "train.warmup=40", "eval.every=40", "train.batch_size=16",
 
 @pytest.mark.parametrize("env", ["hopper", "cheetah", "gym/hopper", "gym/ant"])
 def test_both_families_train_under_warp_by_default(tmp_path, env):
+    """``physics.impl=auto`` takes Warp for these tasks on a GPU."""
     assert main([*TINY, f"env={env}", "seeds=2", f"out={tmp_path}"]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert json.loads((tmp_path / "config.json").read_text())["physics.impl"] == "warp"

@@ -21,21 +21,25 @@ WARP = pytest.mark.skipif(not physics.warp_installed(), reason="needs warp-lang"
 WARP_GROUP = pytest.mark.xdist_group("warp")
 
 
-@pytest.mark.parametrize("backend, has_warp, expected", [
-    ("gpu", True, "warp"), ("gpu", False, "jax"), ("cpu", True, "jax"), ("tpu", True, "jax")])
-def test_auto_takes_warp_only_on_a_gpu_with_warp_lang(backend, has_warp, expected):
-    assert physics.resolve("auto", backend, has_warp) == expected
+@pytest.mark.parametrize("task, backend, has_warp, expected", [
+    ("gym/ant", "gpu", True, "warp"), ("hopper", "gpu", True, "warp"),
+    ("ant", "gpu", True, "jax"),  # Warp's learning step is slower on Brax's ant
+    ("gym/ant", "gpu", False, "jax"), ("gym/ant", "cpu", True, "jax"),
+    ("gym/ant", "tpu", True, "jax")])
+def test_auto_takes_warp_only_on_a_gpu_with_warp_lang_where_it_is_faster(task, backend,
+                                                                          has_warp, expected):
+    assert physics.resolve("auto", task, backend, has_warp) == expected
 
 
 def test_auto_is_jax_on_this_cpu_and_a_named_impl_is_kept():
-    assert physics.resolve("auto") == "jax"
-    assert physics.resolve("jax", "gpu", True) == "jax"
-    assert physics.resolve("warp", "cpu", True) == "warp"
+    assert physics.resolve("auto", "hopper") == "jax"
+    assert physics.resolve("jax", "hopper", "gpu", True) == "jax"
+    assert physics.resolve("warp", "ant", "cpu", True) == "warp"
 
 
 def test_warp_without_warp_lang_is_a_one_line_error():
     with pytest.raises(physics.PhysicsError, match="needs warp-lang") as error:
-        physics.resolve("warp", "gpu", has_warp=False)
+        physics.resolve("warp", "hopper", "gpu", has_warp=False)
     assert "\n" not in str(error.value)
 
 

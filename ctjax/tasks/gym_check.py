@@ -115,11 +115,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--impl", default="auto", choices=physics.IMPLS)
     parser.add_argument("--out", default=None)
     args = parser.parse_args(argv)
-    impl = physics.resolve(args.impl)
     rows = []
     print("| task | states | obs error max | median | reward error max | median | "
           "terminated disagrees | overflows |\n| --- | --- | --- | --- | --- | --- | --- | --- |")
     for name in args.names:
+        impl = physics.resolve(args.impl, f"gym/{name}")
         row = {"task": f"gym/{name}", "states": args.count,
                "impl": impl, **summary(one_step_errors(name, args.count, impl=impl))}
         rows.append(row)
@@ -132,7 +132,7 @@ def main(argv: list[str] | None = None) -> None:
 
         meta = {"date": datetime.date.today().isoformat(), "machine": platform.processor()
                 or platform.machine(), "device": jax.devices()[0].device_kind,
-                "impl": impl, **physics.versions(), "gymnasium": gymnasium.__version__,
+                **physics.versions(), "gymnasium": gymnasium.__version__,
                 "matmul_precision": str(jax.config.jax_default_matmul_precision)}
         with open(args.out, "w") as file:
             json.dump({**meta, "rows": rows}, file, indent=2)

@@ -4,7 +4,8 @@
 - ``jax``: MJX's JAX physics, on any device, bitwise deterministic on CPU;
 - ``warp``: MuJoCo Warp through MJX (``mjx.put_model(model, impl="warp")``), which needs
   ``warp-lang`` (the ``cuda`` extra) and is meant for a CUDA GPU;
-- ``auto`` (the default): ``warp`` on a CUDA GPU where ``warp-lang`` is installed, else ``jax``.
+- ``auto`` (the default): ``warp`` on a CUDA GPU where ``warp-lang`` is installed, for the
+  tasks whose learning step it makes at least 1.3x faster (:data:`WARP_FASTER`), else ``jax``.
 
 MuJoCo Warp allocates its contacts and constraints once, at fixed sizes: ``naconmax`` contacts
 shared by every world (env) of a program, and ``njmax`` constraint rows per world. Past either,
@@ -64,6 +65,15 @@ CAPACITY = {
 MARGIN = 2  # room over the measured maxima, for gaits that random actions do not reach
 
 
+# The tasks whose whole learning step MuJoCo Warp makes at least 1.3x faster than MJX's JAX
+# physics on a GPU (20 members on an H200: hopper 1.51x, walker 1.45x, cheetah 1.45x,
+# gym/hopper 7.0x; experiments/results/warp-physics/). Brax's ant is left out: at its (1, 4)
+# solver its JAX step is cheap and Warp's is 0.75x as fast. The Gymnasium tasks' JAX physics
+# at their models' own solvers is 8-20x slower than Warp's (physics alone).
+WARP_FASTER = ("hopper", "walker", "cheetah", "gym/hopper", "gym/walker", "gym/ant",
+               "gym/cheetah")
+
+
 class PhysicsError(ValueError):
     """A physics setting this machine cannot run; the message is one line."""
 
@@ -72,13 +82,15 @@ def warp_installed() -> bool:
     return importlib.util.find_spec("warp") is not None
 
 
-def resolve(impl: str, backend: str | None = None, has_warp: bool | None = None) -> str:
-    """The implementation ``impl`` (one of :data:`IMPLS`) runs on here: ``jax`` or ``warp``.
-    ``backend`` (JAX's default backend) and ``has_warp`` default to this machine's."""
+def resolve(impl: str, task: str, backend: str | None = None,
+            has_warp: bool | None = None) -> str:
+    """The implementation ``impl`` (one of :data:`IMPLS`) runs ``task`` on here: ``jax`` or
+    ``warp``. ``backend`` (JAX's default backend) and ``has_warp`` default to this
+    machine's."""
     backend = jax.default_backend() if backend is None else backend
     has_warp = warp_installed() if has_warp is None else has_warp
     if impl == "auto":
-        return "warp" if backend == "gpu" and has_warp else "jax"
+        return "warp" if backend == "gpu" and has_warp and task in WARP_FASTER else "jax"
     if impl == "warp" and not has_warp:
         raise PhysicsError("physics.impl=warp needs warp-lang, which is not installed; "
                            "allowed here: jax or auto (pip install -e '.[cuda]' brings it)")
