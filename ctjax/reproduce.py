@@ -3,13 +3,15 @@
     python -m ctjax.reproduce table1 out=runs/paper seeds=10          # every run, or the rest
     python -m ctjax.reproduce table1 out=runs/paper envs=hopper,ant learners=sac time_limit=540
     python -m ctjax.reproduce table1 out=runs/gym envs=gym/hopper,gym/ant learners=sac
+    python -m ctjax.reproduce table1 out=runs/paper workers=8          # 8 programs per GPU
     python -m ctjax.reproduce report runs/paper                        # no GPU needed
 
 ``table1`` writes ``manifest.json`` in ``out`` and runs the study's runs
-(:mod:`ctjax.study.runner`). Other ``key=value`` arguments are passed to every run (e.g.
-``steps=2000`` for a smoke test). ``time_limit=S`` checkpoints every run still going after S
-seconds and starts no new one, so that a lease of a few minutes can carry the study forward;
-call again to continue.
+(:mod:`ctjax.study.runner`), ``workers`` per GPU at once under CUDA MPS (default: as many as
+the card's memory holds, up to 8; ``workers=1``: one at a time). ``gpus=N`` uses the first N
+GPUs. Other ``key=value`` arguments are passed to every run (e.g. ``steps=2000`` for a smoke
+test). ``time_limit=S`` checkpoints every run still going after S seconds and starts no new
+one, so that a lease of a few minutes can carry the study forward; call again to continue.
 
 ``report DIR [to=DIR]`` writes the tables of :mod:`ctjax.study.report` and the figures of
 :mod:`ctjax.study.figures`, from the runs' logs alone, into ``DIR/report``.
@@ -22,9 +24,9 @@ from pathlib import Path
 
 from ctjax.config import ConfigError, parse
 from ctjax.study import plan as study
-from ctjax.study.runner import gpu_slots, run_study
+from ctjax.study import mps, runner
 
-OWN_KEYS = ("out", "seeds", "envs", "learners", "time_limit", "gpus")
+OWN_KEYS = ("out", "seeds", "envs", "learners", "time_limit", "gpus", "workers")
 
 
 def _split(argv: list[str]) -> tuple[dict, tuple[str, ...]]:
@@ -74,13 +76,18 @@ def table1(argv: list[str]) -> int:
     seeds = _number(own, "seeds", int, 10)
     time_limit = _number(own, "time_limit", float, None)
     planned = study.runs(envs, learners, seeds, extra)
-    for run in planned:  # every run's config is checked before any starts
-        parse([*run.argv, "out=unused"])
+    programs = [parse([*run.argv, "out=unused"]).program for run in planned]  # all checked
     try:
         study.write_manifest(out, "table1", planned)
     except ValueError as error:
         raise ConfigError(str(error)) from None
-    return run_study(out, planned, gpu_slots(_number(own, "gpus", int, 0)), time_limit)
+    gpus = runner.gpu_ids(_number(own, "gpus", int, 0))
+    per_card = (_number(own, "workers", int, 0)
+                or runner.default_workers(programs, len(gpus), runner.card_bytes()))
+    daemon = mps.Daemon(out / "mps") if gpus and per_card > 1 else None
+    ordered = runner.longest_first(planned, "gpu" if gpus else "cpu")
+    return runner.run_study(out, ordered, runner.workers_for(gpus, per_card), time_limit,
+                            daemon=daemon)
 
 
 def build_report(directory: Path, to: Path | None = None, figures: bool = True) -> Path:

@@ -1,5 +1,6 @@
 """The MJX env wrapper: termination vs truncation, the true final obs, fresh resets, NaN guard."""
 
+import dataclasses
 from functools import lru_cache, partial
 
 import jax
@@ -16,6 +17,12 @@ LIMIT = 5
 # The tests against Brax's own env share its compiled reset and step, one worker per env.
 BRAX_OWN = [pytest.param(name, marks=pytest.mark.xdist_group(f"brax-{name}"))
             for name in ("hopper", "ant")]
+
+
+def as_brax(pipeline):
+    """The Brax pipeline state within the wrapper's (which adds the step's ``overflow``)."""
+    return brax_pipeline.State(**{f.name: getattr(pipeline, f.name)
+                                  for f in dataclasses.fields(brax_pipeline.State)})
 
 
 @lru_cache(maxsize=None)
@@ -120,7 +127,8 @@ def test_kinematic_reset_starts_the_same_episode_as_brax_reset(name):
     kinematic.pipeline_init = kinematic_init(kinematic.sys)
     key = jax.random.PRNGKey(5)
     expected, state = reset(key), jax.jit(kinematic.reset)(key)
-    assert jax.tree.structure(state) == jax.tree.structure(expected)
+    as_brax_state = state.replace(pipeline_state=as_brax(state.pipeline_state))
+    assert jax.tree.structure(as_brax_state) == jax.tree.structure(expected)
     actions = jax.random.uniform(jax.random.PRNGKey(1), (8, brax_reset.action_size),
                                  minval=-1.0, maxval=1.0)
     for action in actions:
@@ -141,7 +149,7 @@ def test_a_frame_from_the_carried_physics_is_the_frame_from_the_whole_state(name
     frame = jax.jit(lambda state, action: brax_pipeline.step(env.sys, state, action))
     rebuilt = jax.jit(lambda state: pipeline_state(env.sys, carried(state)))
     state = reset(jax.random.PRNGKey(5)).pipeline_state
-    assert jax.tree.structure(rebuilt(state)) == jax.tree.structure(state)
+    assert jax.tree.structure(as_brax(rebuilt(state))) == jax.tree.structure(state)
     actions = jax.random.uniform(jax.random.PRNGKey(2), (12, env.action_size),
                                  minval=-1.0, maxval=1.0)
     for action in actions:

@@ -36,7 +36,9 @@ def test_each_episode_counts_its_rewards_until_it_falls_or_its_time_runs_out():
     evaluate = make_evaluate(env, _act, EPISODES)
     gains = [1.5, 10.0]
     keys = jax.random.split(jax.random.PRNGKey(0), len(gains))
-    returns = np.asarray(jax.jit(jax.vmap(evaluate))(jnp.array(gains), keys))
+    returns, overflow = jax.jit(jax.vmap(evaluate))(jnp.array(gains), keys)
+    returns = np.asarray(returns)
+    assert np.asarray(overflow).tolist() == [0, 0]
 
     steps = []
     for member, (gain, key) in enumerate(zip(gains, keys)):
@@ -52,7 +54,7 @@ def test_the_evaluation_stops_at_its_episode_length_even_if_the_env_would_run_on
     runs_on = toy_env(episode_length=10 * LENGTH)._replace(episode_length=LENGTH)
     evaluate = make_evaluate(runs_on, _act, EPISODES)
     gain, key = 0.1, jax.random.PRNGKey(1)  # a weak push: no episode leaves the box
-    returns = np.asarray(jax.jit(evaluate)(jnp.array(gain), key))
+    returns = np.asarray(jax.jit(evaluate)(jnp.array(gain), key)[0])
 
     start = np.asarray(jax.vmap(runs_on.reset)(jax.random.split(key, EPISODES)).obs, np.float64)
     expected, taken = _numpy_rollout(gain, start)

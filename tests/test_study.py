@@ -69,10 +69,10 @@ def test_bad_study_input_is_one_line_and_writes_nothing(argv, message, tmp_path,
     assert not any(tmp_path.iterdir())
 
 
-def test_one_worker_per_visible_gpu_and_one_without_gpus():
-    assert runner.gpu_slots(None, {"CUDA_VISIBLE_DEVICES": "2,3"}) == ["2", "3"]
-    assert runner.gpu_slots(1, {"CUDA_VISIBLE_DEVICES": "2,3"}) == [None]
-    assert runner.gpu_slots(None, {"CUDA_VISIBLE_DEVICES": ""}) == [None]
+def test_the_visible_gpus_are_the_study_s():
+    assert runner.gpu_ids(None, {"CUDA_VISIBLE_DEVICES": "2,3"}) == ["2", "3"]
+    assert runner.gpu_ids(1, {"CUDA_VISIBLE_DEVICES": "2,3"}) == ["2"]
+    assert runner.gpu_ids(None, {"CUDA_VISIBLE_DEVICES": ""}) == []
 
 
 def test_iqm_is_the_mean_of_the_middle_half():
@@ -161,3 +161,33 @@ def test_a_gymnasium_family_run_gets_its_own_table_and_curves_beside_the_brax_on
         assert "| SAC+c.t. | not run (8218 ± 440) | not run (2688 ± 860) | 1769 ± 804" in part
         assert "| hopper | SAC | -100 [-753, +552] | 0.49 | +1406 | not shown | no |" in part
     assert (written / "curves-gym-sac.png").is_file() and (written / "curves-sac.png").is_file()
+
+
+def test_the_difference_of_two_effects_matches_a_numpy_percentile_bootstrap():
+    rng = np.random.default_rng(2)
+    a, b, c, d = (rng.normal(mean, 2.0, 10) for mean in (12.0, 8.0, 9.0, 8.0))
+    draws = [(rng.choice(a, 10).mean() - rng.choice(b, 10).mean())
+             - (rng.choice(c, 10).mean() - rng.choice(d, 10).mean()) for _ in range(20000)]
+    low, high = np.percentile(draws, [2.5, 97.5])
+    got = report.difference_of_effects_ci(a, b, c, d)
+    assert got[0] == pytest.approx(low, abs=0.15) and got[1] == pytest.approx(high, abs=0.15)
+
+
+def test_the_family_comparison_sets_each_familys_effect_beside_the_other(tmp_path):
+    """The committed hopper SAC run as the Brax family's, and a Gymnasium one in which c.t.
+    gains 500 more on every seed: the change is +500, and its CI is the four groups'."""
+    runs = {"hopper-sac": report.load_run(RESULTS / "hopper-sac")}
+    gym_dir = tmp_path / "gym-hopper-sac"
+    shutil.copytree(RESULTS / "hopper-sac", gym_dir)
+    rows = (gym_dir / "eval.csv").read_text().splitlines()
+    lifted = [rows[0]] + [",".join(cells[:4] + [str(float(cells[4]) + 500)] + cells[5:])
+                          if cells[3] == "sac_ct" else row
+                          for row in rows[1:] for cells in [row.split(",")]]
+    (gym_dir / "eval.csv").write_text("\n".join(lifted) + "\n")
+    runs["gym-hopper-sac"] = report.load_run(gym_dir)
+    row = report.family_comparison(runs, "gym-").splitlines()[4]
+    brax = runs["hopper-sac"]
+    a, b = brax.scores("sac_ct"), brax.scores("sac")
+    change = report.difference_of_effects_ci(a + 500, b, a, b)
+    assert row.startswith("| hopper | SAC | -100 [-753, +552] | +400 [")
+    assert f"| +500 [{change[0]:+.0f}, {change[1]:+.0f}] |" in row

@@ -71,7 +71,8 @@ def test_the_same_command_writes_the_logs_it_wrote_before_the_host_code_was_rewr
     out, _ = hopper_run
     for name in ("eval.csv", "train.csv"):
         before, now = _rows(REFERENCE / name), _rows(out / name)
-        assert [list(r) for r in now] == [list(r) for r in before]
+        assert len(now) == len(before)  # columns added since are not in the reference
+        assert all(set(old) <= set(new) for old, new in zip(before, now))
         for old, new in zip(before, now):
             for column, value in old.items():
                 try:

@@ -42,6 +42,23 @@ PROTOCOL = ("steps=200000", "eval.every=5000", "eval.episodes=10", "eval.final_w
             "eval.final_every=1000")
 
 
+# ms per learning step of a 20-member SAC+c.t. program on one H200, by (env, physics.impl)
+# (experiments/results/warp-physics/), and what each member beyond 20 adds (hopper 20 -> 90,
+# gym/hopper and gym/ant 20 -> 40: 0.02-0.05 ms). The JAX physics of gym/walker, gym/ant and
+# gym/cheetah was not timed in a program; their entries are gym/hopper's JAX-to-Warp ratio
+# (7.0x) applied to their Warp steps, an estimate. The runner orders runs by these.
+STEP_MS = {("hopper", "warp"): 2.43, ("hopper", "jax"): 3.66, ("walker", "warp"): 2.49,
+           ("walker", "jax"): 3.62, ("ant", "warp"): 2.72, ("ant", "jax"): 2.03,
+           ("cheetah", "warp"): 2.88, ("cheetah", "jax"): 4.18,
+           ("gym/hopper", "warp"): 5.88, ("gym/hopper", "jax"): 41.15,
+           ("gym/walker", "warp"): 6.84, ("gym/walker", "jax"): 47.9,
+           ("gym/ant", "warp"): 9.41, ("gym/ant", "jax"): 65.9,
+           ("gym/cheetah", "warp"): 3.31, ("gym/cheetah", "jax"): 23.2}
+STEP_MS_PER_MEMBER = 0.03
+# (observation, action) sizes, the same in both families; they size a program's replay buffers.
+SIZES = {"hopper": (11, 3), "walker": (17, 6), "ant": (27, 8), "cheetah": (17, 6)}
+
+
 @dataclass(frozen=True)
 class StudyRun:
     name: str  # <env>-<learner> (gym/hopper: gym-hopper), also its directory in the study
@@ -50,9 +67,26 @@ class StudyRun:
     argv: tuple[str, ...]  # the training overrides, without out=
 
 
+def estimated_s(env: str, impl: str, members: int, steps: int) -> float:
+    """The learning time a program of ``members`` is expected to take for ``steps`` under
+    ``impl`` (jax or warp), from :data:`STEP_MS`; a pair not timed counts as the slowest."""
+    base = STEP_MS.get((env, impl), max(STEP_MS.values()))
+    return steps * (base + STEP_MS_PER_MEMBER * max(members - 20, 0)) / 1000
+
+
+def program_bytes(env: str, members: int, capacity: int) -> int:
+    """About what a program holds on the card at its peak: its replay buffers (``capacity``
+    float32 transitions s, a, r, s', d per member), a quarter more, and 0.5 GiB. The study's
+    programs peaked so: hopper-sac at 2.6 GB with 1.9 GB of buffers, cheetah-sac at 3.7 GB
+    with 3.0 (their summary.json)."""
+    obs, action = SIZES[env.removeprefix("gym/")]
+    buffers = members * capacity * (2 * obs + action + 2) * 4
+    return int(1.25 * buffers) + (1 << 29)
+
+
 def runs(envs=ENVS, learners=LEARNERS, seeds: int = 10, extra: tuple[str, ...] = ()):
-    """The study's runs in the order they are run: every env's SAC run, then the TD3 runs.
-    ``extra`` overrides come last (e.g. a shorter ``steps=`` for a smoke test)."""
+    """The study's runs, every env's SAC run, then the TD3 runs (the runner starts the
+    longest first). ``extra`` overrides come last (e.g. a shorter ``steps=`` for a smoke test)."""
     out = []
     for learner in learners:
         for env in envs:

@@ -73,6 +73,18 @@ def mean_difference_ci(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
+def difference_of_effects_ci(treated: np.ndarray, base: np.ndarray, other_treated: np.ndarray,
+                             other_base: np.ndarray) -> tuple[float, float]:
+    """95% CI of ``(mean(treated) - mean(base)) - (mean(other_treated) - mean(other_base))``:
+    how much one setting changes an effect, each of the four samples resampled on its own."""
+    statistic = lambda a, b, c, d, axis=-1: ((np.mean(a, axis=axis) - np.mean(b, axis=axis))
+                                             - (np.mean(c, axis=axis) - np.mean(d, axis=axis)))
+    result = stats.bootstrap((treated, base, other_treated, other_base), statistic,
+                             confidence_level=CONFIDENCE, n_resamples=RESAMPLES,
+                             method="percentile", random_state=SEED)
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+
+
 def probability_of_improvement(a: np.ndarray, b: np.ndarray) -> float:
     """P(a seed of ``a`` scores above a seed of ``b``), ties counting half: the Mann-Whitney U
     of ``a`` over the number of pairs."""
@@ -247,6 +259,39 @@ def temperature(runs: dict[str, RunLogs]) -> str:
     return "\n".join(out) + "\n"
 
 
+def largest_distance(logs: RunLogs, variant: str) -> float:
+    """The largest chunk mean of Eq. 3's distance that any seed of ``variant`` logged."""
+    return max(float(np.max(v)) for v in logs.train[variant]["distance"].values())
+
+
+def family_comparison(runs: dict[str, RunLogs], family: str) -> str:
+    """Per env and learner run in both the first task family and ``family``: the c.t. effect
+    in each, and the difference of the two effects with its 95% CI (does the task family
+    change what c.t. does?), with the largest distance of Eq. 3 in each."""
+    first, title = study.families(runs)[0], study.FAMILIES[family]
+    out = [f"### The c.t. effect on {study.FAMILIES[first]} and on {title}", "",
+           "| env | learner | effect, first [95% CI] | effect, second [95% CI] | second minus "
+           "first [95% CI] | largest distance, first | largest distance, second |",
+           "|---|---|---|---|---|---|---|"]
+    for learner in ("sac", "td3"):
+        treated, base = study.MAIN[learner], study.BASE[learner]
+        for env in study.ENVS:
+            one, two = runs.get(f"{first}{env}-{learner}"), runs.get(f"{family}{env}-{learner}")
+            if one is None or two is None:
+                continue
+            a, b, c, d = (logs.scores(v) for logs in (two, one) for v in (treated, base))
+            first_effect = _difference_cell(c.mean() - d.mean(), *mean_difference_ci(c, d))
+            second_effect = _difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b))
+            change = _difference_cell((a.mean() - b.mean()) - (c.mean() - d.mean()),
+                                      *difference_of_effects_ci(a, b, c, d))
+            out.append(f"| {env} | {NAMES[learner]} | {first_effect} | {second_effect} | "
+                       f"{change} | {largest_distance(one, treated):.4f} | "
+                       f"{largest_distance(two, treated):.4f} |")
+    note = (f"First: {study.FAMILIES[first]}; second: {title}. The change's CI resamples the "
+            "four groups of seeds apart; m = 0.1 is the distance c.t. tunes beta toward.")
+    return "\n".join(out + ["", note]) + "\n"
+
+
 def markdown(runs: dict[str, RunLogs]) -> str:
     """The report's ``table1.md``: Table I, the effects, the effect during learning, the
     ablations and beta, then the same tables for every other task family that has runs."""
@@ -255,5 +300,6 @@ def markdown(runs: dict[str, RunLogs]) -> str:
              during_learning(runs), ablations(runs), temperature(runs)]
     for family in study.families(runs)[1:]:
         parts += [f"## {study.FAMILIES[family]}\n", table1(runs, family),
-                  during_learning(runs, family), ablations(runs, family)]
+                  during_learning(runs, family), ablations(runs, family),
+                  family_comparison(runs, family)]
     return "\n".join(parts)

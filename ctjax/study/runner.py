@@ -1,43 +1,122 @@
 """The study's runs as processes: each run of :mod:`ctjax.study.plan` is its own
-``python -m ctjax.train`` process, finished runs are skipped and stopped ones resume from their
-newest checkpoint. With several GPUs one process runs per GPU (``CUDA_VISIBLE_DEVICES``), else
-one after another. Each process's output goes to ``out/logs/<run>.log``; one progress bar
-counts the study's member-steps."""
+``python -m ctjax.train`` process; finished runs are skipped and stopped ones resume from their
+newest checkpoint.
+
+Workers: ``workers`` processes per GPU (one worker on whatever JAX finds where there is no
+GPU). With more than one per card the runner starts a CUDA MPS daemon (:mod:`ctjax.study.mps`)
+for the study, gives each process an equal share of the card's memory with room left for
+MuJoCo Warp's own allocations, and stops the daemon at the end, on Ctrl-C and on errors. Where
+MPS cannot start it says so and runs one program per card at a time: time-slicing several is
+never the fallback. The runs start longest first (:func:`ctjax.study.plan.estimated_s`).
+
+Faults: a run whose process fails is reported and left to resume from its last checkpoint on
+the next call, while the others go on. A run ended by its MPS server's fault (which ends every
+client of the server) is run again once the daemon has restarted.
+
+Each process's output goes to ``out/logs/<run>.log``; one progress bar counts the study's
+member-steps, and ``out/schedule.json`` records each run's start, end, worker and outcome and
+the call's makespan.
+"""
 
 from __future__ import annotations
 
+import datetime
+import json
+import math
 import os
 import shutil
 import subprocess
 import sys
 import threading
 import time
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 from tqdm import tqdm
 
-from ctjax.config import parse
+from ctjax.config import Program, parse
+from ctjax.study import mps
 from ctjax.study import plan as study
 
+MAX_WORKERS = 8  # per card; 8 processes under MPS ran 3.5x one alone on an H100
+CARD_SHARE = 0.8  # of a card's memory for the XLA pools of its processes; the rest: Warp, MPS
+MPS_RESTARTS = 3  # per call, before a faulting run counts as failed
 
-def gpu_slots(requested: int | None, environ=os.environ) -> list[str | None]:
-    """The ``CUDA_VISIBLE_DEVICES`` value of each worker: one per GPU, or ``[None]`` (one
-    worker on whatever JAX finds) when there is no GPU or one."""
+
+def gpu_ids(requested: int | None, environ=os.environ) -> list[str]:
+    """The ids of the GPUs the study may use (``CUDA_VISIBLE_DEVICES``, else every GPU that
+    ``nvidia-smi`` lists), the first ``requested`` of them; none without a GPU."""
     visible = environ.get("CUDA_VISIBLE_DEVICES")
     if visible is not None:
-        ids = [i for i in visible.split(",") if i.strip()]
+        ids = [i.strip() for i in visible.split(",") if i.strip()]
     elif shutil.which("nvidia-smi"):
         listing = subprocess.run(["nvidia-smi", "-L"], capture_output=True, text=True)
         ids = [str(i) for i, line in enumerate(listing.stdout.splitlines())
                if line.startswith("GPU")]
     else:
         ids = []
-    if requested:
-        ids = ids[:requested]
-    return [*ids] if len(ids) > 1 else [None]
+    return ids[:requested] if requested else ids
 
 
-def _command(out: Path, run: study.StudyRun, state: str, time_limit: float | None) -> list[str]:
+def _first_gpu(query: str) -> str | None:
+    if not shutil.which("nvidia-smi"):
+        return None
+    listing = subprocess.run(["nvidia-smi", f"--query-gpu={query}",
+                              "--format=csv,noheader,nounits"], capture_output=True, text=True)
+    lines = listing.stdout.strip().splitlines()
+    return lines[0].strip() if lines else None
+
+
+def card_bytes() -> int | None:
+    """The first GPU's memory, from ``nvidia-smi``; None without one."""
+    total = _first_gpu("memory.total")
+    return int(total) << 20 if total and total.isdigit() else None
+
+
+@dataclass(frozen=True)
+class Worker:
+    """One process slot: its GPU (None: whatever JAX finds) and its share of the card's
+    memory for XLA (None: JAX's default)."""
+    gpu: str | None
+    memory_fraction: float | None
+
+    def environ(self) -> dict[str, str]:
+        env = {}
+        if self.gpu is not None:
+            env["CUDA_VISIBLE_DEVICES"] = self.gpu
+        if self.memory_fraction is not None:
+            env["XLA_PYTHON_CLIENT_MEM_FRACTION"] = f"{self.memory_fraction:.3f}"
+        return env
+
+    @property
+    def name(self) -> str:
+        return "cpu-or-default" if self.gpu is None else f"gpu{self.gpu}"
+
+
+def default_workers(programs: list[Program], gpus: int, card: int | None) -> int:
+    """Processes per card: as many as the programs' replay buffers leave room for in
+    ``CARD_SHARE`` of a card of ``card`` bytes, at most one per program per card and
+    :data:`MAX_WORKERS`; 1 without a GPU."""
+    if not gpus or card is None or not programs:
+        return 1
+    largest = max(study.program_bytes(p.env, p.seeds * len(p.variants),
+                                      min(p.steps, p.train.buffer_size)) for p in programs)
+    fit = int(CARD_SHARE * card // largest)
+    return max(1, min(fit, MAX_WORKERS, math.ceil(len(programs) / gpus)))
+
+
+def workers_for(gpus: list[str], per_card: int) -> list[Worker]:
+    """``per_card`` workers for each GPU (one on whatever JAX finds where there is none)."""
+    if not gpus:
+        return [Worker(None, None)]
+    share = CARD_SHARE / per_card if per_card > 1 else None
+    single = len(gpus) == 1
+    return [Worker(None if single else gpu, share) for gpu in gpus for _ in range(per_card)]
+
+
+def command(out: Path, run: study.StudyRun, state: str, time_limit: float | None) -> list[str]:
+    """The training command of ``run``: a new run, or ``resume=`` of a stopped one."""
     run_dir = out / run.name
     args = [f"resume={run_dir}"] if state == "stopped" else [*run.argv, f"out={run_dir}"]
     if time_limit is not None:
@@ -45,74 +124,144 @@ def _command(out: Path, run: study.StudyRun, state: str, time_limit: float | Non
     return [sys.executable, "-m", "ctjax.train", *args]
 
 
-def run_study(out: Path, planned: list[study.StudyRun], slots: list[str | None],
-              time_limit: float | None = None, poll_s: float = 5.0) -> int:
-    """Runs every unfinished run of ``planned`` under ``out``; returns the exit status."""
-    began = time.monotonic()
-    sizes = {r.name: _member_steps(r) for r in planned}
+def longest_first(planned: list[study.StudyRun], backend: str) -> list[study.StudyRun]:
+    """``planned`` by expected learning time, longest first, each under the physics its
+    ``physics.impl`` takes on ``backend`` (``gpu`` or ``cpu``)."""
+    from ctjax.tasks import physics
+
+    def cost(run: study.StudyRun) -> float:
+        program = parse([*run.argv, "out=unused"]).program
+        try:
+            impl = physics.resolve(program.physics.impl, run.env, backend)
+        except physics.PhysicsError:  # the run itself will say so
+            impl = "jax"
+        return study.estimated_s(run.env, impl, program.seeds * len(program.variants),
+                                 program.steps)
+    return sorted(planned, key=cost, reverse=True)
+
+
+def _now() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+def run_study(out: Path, planned: list[study.StudyRun], workers: list[Worker],
+              time_limit: float | None = None, poll_s: float = 5.0,
+              daemon: mps.Daemon | None = None,
+              make_command: Callable[..., list[str]] = command) -> int:
+    """Runs every unfinished run of ``planned`` under ``out`` on ``workers``, in the order
+    given, under ``daemon`` (an MPS daemon, started here) where one is given; returns the exit
+    status: 0 when no run failed."""
+    began, started_at = time.monotonic(), _now()
+    programs = {r.name: parse([*r.argv, "out=unused"]).program for r in planned}
+    sizes = {name: p.seeds * len(p.variants) * p.steps for name, p in programs.items()}
     states = {r.name: study.status(out / r.name) for r in planned}
     queue = [r for r in planned if states[r.name] != "done"]
-    running: dict[str, int] = {}
+    running: dict[str, subprocess.Popen] = {}
     failed: list[str] = []
+    history: list[dict] = []
+    restarts = [0]
     lock = threading.Lock()
     (out / "logs").mkdir(parents=True, exist_ok=True)
+    if daemon is not None:
+        try:
+            daemon.start()
+        except mps.MPSError as error:
+            print(f"ctjax: CUDA MPS could not start ({error}); running one program per card "
+                  "at a time", file=sys.stderr)
+            daemon = None
+            workers = [Worker(gpu, None) for gpu in dict.fromkeys(w.gpu for w in workers)]
 
-    def worker(slot: str | None):
+    def worker(slot: Worker):
         while True:
             with lock:
                 left = None if time_limit is None else time_limit - (time.monotonic() - began)
                 if not queue or (left is not None and left <= 0):
                     return
                 run = queue.pop(0)
-                running[run.name] = 0
-            run_dir = out / run.name
+            run_dir, log_path = out / run.name, out / "logs" / f"{run.name}.log"
             state = study.status(run_dir)
             if state == "pending" and run_dir.exists():  # killed before its first checkpoint
                 shutil.rmtree(run_dir)
-            env = dict(os.environ)
-            if slot is not None:
-                env["CUDA_VISIBLE_DEVICES"] = slot
-            with (out / "logs" / f"{run.name}.log").open("a") as log:
-                code = subprocess.run(_command(out, run, state, left), stdout=log,
-                                      stderr=subprocess.STDOUT, env=env).returncode
+            env = {**os.environ, **slot.environ(), **(daemon.environ() if daemon else {})}
+            entry = {"run": run.name, "worker": slot.name, "start": _now(), "from": state}
+            with log_path.open("a") as log:
+                process = subprocess.Popen(make_command(out, run, state, left), stdout=log,
+                                           stderr=subprocess.STDOUT, env=env)
+                with lock:
+                    running[run.name] = process
+                code = process.wait()
+            faulted = code != 0 and daemon is not None and mps.client_fault(_tail(log_path))
             with lock:
                 running.pop(run.name)
                 states[run.name] = study.status(run_dir)
-                if code != 0:
+                entry.update(end=_now(), exit=code, outcome=states[run.name])
+                history.append(entry)
+                if faulted and restarts[0] < MPS_RESTARTS:
+                    restarts[0] += 1
+                    entry["outcome"] = "mps fault: run again"
+                    daemon.restart()
+                    queue.insert(0, run)
+                elif code != 0:
                     failed.append(run.name)
 
     total = sum(sizes.values())
-    logged = lambda: sum(sizes[r.name] * _fraction(out, r) for r in planned)
+    logged = lambda: sum(sizes[r.name] * _fraction(out, r, programs[r.name]) for r in planned)
     bar = tqdm(total=total, initial=logged(), unit="member-step", unit_scale=True,
                dynamic_ncols=True, desc="study")
-    threads = [threading.Thread(target=worker, args=(slot,), daemon=True) for slot in slots]
-    for thread in threads:
-        thread.start()
-    while any(thread.is_alive() for thread in threads):
-        time.sleep(poll_s)
+    threads = [threading.Thread(target=worker, args=(slot,), daemon=True) for slot in workers]
+    try:
+        for thread in threads:
+            thread.start()
+        while any(thread.is_alive() for thread in threads):
+            time.sleep(poll_s)
+            with lock:
+                done = sum(state == "done" for state in states.values())
+                bar.set_postfix_str(f"done {done}, running {','.join(running) or '-'}, "
+                                    f"left {len(queue)}", refresh=False)
+            bar.update(logged() - bar.n)
+    except KeyboardInterrupt:
         with lock:
-            done = sum(state == "done" for state in states.values())
-            bar.set_postfix_str(f"done {done}, running {','.join(running) or '-'}, "
-                                f"left {len(queue)}", refresh=False)
-        bar.update(logged() - bar.n)
-    bar.close()
+            queue.clear()
+            for process in running.values():
+                process.terminate()  # each checkpoints at its segment's end and exits
+        for thread in threads:
+            thread.join()
+        raise
+    finally:
+        bar.close()
+        if daemon is not None:
+            daemon.stop()
+        _record(out, started_at, time.monotonic() - began, workers, history)
     done = [name for name, state in states.items() if state == "done"]
     print(f"ctjax: {len(done)} of {len(planned)} runs done under {out}")
     for name in failed:
-        print(f"ctjax: error: run {name} failed; see {out / 'logs' / (name + '.log')}",
-              file=sys.stderr)
+        print(f"ctjax: error: run {name} failed; see {out / 'logs' / (name + '.log')}; "
+              "the next call resumes it", file=sys.stderr)
     if len(done) < len(planned) and not failed:
         print(f"ctjax: continue with: python -m ctjax.reproduce table1 out={out}")
     return 1 if failed else 0
 
 
-def _member_steps(run: study.StudyRun) -> int:
-    program = parse([*run.argv, "out=unused"]).program
-    return len(program.variants) * program.seeds * program.steps
+def _tail(path: Path, size: int = 16384) -> str:
+    with path.open("rb") as file:
+        file.seek(0, 2)
+        file.seek(max(0, file.tell() - size))
+        return file.read().decode(errors="replace")
 
 
-def _fraction(out: Path, run: study.StudyRun) -> float:
+def _record(out: Path, started_at: str, makespan_s: float, workers: list[Worker],
+            history: list[dict]) -> None:
+    """Appends this call to ``out/schedule.json``: its runs, workers and makespan."""
+    path = out / "schedule.json"
+    calls = json.loads(path.read_text()) if path.is_file() else []
+    calls.append({"started": started_at, "makespan_s": round(makespan_s, 1),
+                  "card": _first_gpu("name"),
+                  "workers": [{"gpu": w.gpu, "memory_fraction": w.memory_fraction}
+                              for w in workers], "runs": history})
+    path.write_text(json.dumps(calls, indent=2) + "\n")
+
+
+def _fraction(out: Path, run: study.StudyRun, program: Program) -> float:
     if study.status(out / run.name) == "done":
         return 1.0
-    steps = parse([*run.argv, "out=unused"]).program.steps
-    return min(study.progress(out / run.name) / steps, 1.0)
+    return min(study.progress(out / run.name) / program.steps, 1.0)
