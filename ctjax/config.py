@@ -40,6 +40,7 @@ def env_file_name(env: str) -> str:
 ALGOS = {"sac": ("sac", False), "sac_ct": ("sac", True), "td3": ("td3", False),
          "td3_ct": ("td3", True)}
 CHOICES = {"env": tuple(ENV_ALIASES), "algo": tuple(ALGOS), "physics.impl": IMPLS,
+           "train.updates": ("per_step", "per_episode"),
            "ct.pairs": ("consecutive", "random"), "ct.ratio": ("beta", "uniform")}
 # Keys whose values may differ between members of one compiled program: they are array leaves
 # of the members' params, not shapes or code.
@@ -73,6 +74,8 @@ class TrainConfig:
     batch_size: int = option(256, "transitions per gradient step")
     buffer_size: int = option(1_000_000, "replay capacity; the buffer holds min(this, steps)")
     warmup: int = option(5000, "env steps of uniformly random actions before the first update")
+    updates: str = option("per_step", "per_step: one update after each env step; "
+                          "per_episode: an episode of L steps is followed by L updates")
     gamma: float = option(0.99, "discount")
     tau: float = option(0.005, "polyak step of the target networks, every critic step")
     hidden_size: int = option(256, "units per hidden layer of every MLP")
@@ -319,6 +322,15 @@ def _build(cls, values: dict, prefix=""):
     return cls(**kwargs)
 
 
+# Named sets of settings, given as protocol=NAME; keys given beside it win.
+PRESETS = {
+    # The authors' code (junfanlin/continuous-transition, a fork of Tianshou 0.2.5): no random
+    # warm-up (the first updates follow the policy's first episode, with batches drawn with
+    # replacement from what the buffer holds), updates in bursts at episode ends, as many as
+    # the episode had steps, and 3 hidden layers.
+    "authors": ("train.warmup=0", "train.updates=per_episode", "train.hidden_layers=3"),
+}
+
 RESUMABLE = ("steps", "devices", "physics.impl", *INVOCATION)  # keys that resume= may give
 
 
@@ -329,9 +341,24 @@ def parse(argv: list[str]) -> Config:
     return _resumed(Path(resume[-1]), argv) if resume else _parse(argv)
 
 
+def _with_presets(argv: list[str]) -> list[str]:
+    """``argv`` with each ``protocol=NAME`` replaced by its preset's settings, put first so
+    that the keys given beside it win."""
+    presets, rest = [], []
+    for arg in argv:
+        key, _, name = arg.partition("=")
+        if key != "protocol":
+            rest.append(arg)
+        elif name in PRESETS:
+            presets.extend(PRESETS[name])
+        else:
+            raise ConfigError(f"protocol={name!r} is not allowed; allowed: {', '.join(PRESETS)}")
+    return presets + rest
+
+
 def _parse(argv: list[str]) -> Config:
     values, sweep, listed = {}, {}, None
-    for arg in argv:
+    for arg in _with_presets(argv):
         key, sep, text = arg.partition("=")
         if not sep or not key:
             raise ConfigError(f"{arg!r} is not key=value; e.g. env=hopper algo=sac_ct seeds=8")
@@ -439,7 +466,7 @@ def validate(config: Config) -> None:
     _require(0 <= cfg.train.warmup < cfg.steps,
              f"train.warmup={cfg.train.warmup} must be in [0, steps={cfg.steps})")
     holds = min(cfg.train.warmup, cfg.train.buffer_size, cfg.steps)
-    _require(cfg.train.batch_size <= holds,
+    _require(cfg.train.updates == "per_episode" or cfg.train.batch_size <= holds,
              f"train.batch_size={cfg.train.batch_size} is larger than the {holds} transitions "
              f"the buffer holds when learning starts; allowed: train.batch_size <= {holds} "
              "(min of train.warmup, train.buffer_size)")
@@ -461,7 +488,7 @@ def validate(config: Config) -> None:
     _require(cfg.steps - (final[0] - 1) * final[1] > cfg.train.warmup,
              f"eval.final_window={final[0]} x eval.final_every={final[1]} reaches back into the "
              f"warm-up (train.warmup={cfg.train.warmup}); allowed: a window after it")
-    if cfg.learner == "td3":
+    if cfg.learner == "td3" and cfg.train.updates == "per_step":
         delay = cfg.td3.policy_delay
         for phase, length, end in schedule(cfg):
             _require(phase == "warmup" or length % delay == 0,
@@ -489,7 +516,8 @@ def evaluation_steps(cfg: Program) -> list[int]:
 def schedule(cfg: Program) -> list[tuple[str, int, int]]:
     """``(phase, env steps, step at its end)``: the warm-up, then learning segments that end at
     the evaluation steps (:func:`evaluation_steps`)."""
-    segments, done = [("warmup", cfg.train.warmup, cfg.train.warmup)], cfg.train.warmup
+    done = cfg.train.warmup
+    segments = [("warmup", done, done)] if done else []
     for end in evaluation_steps(cfg):
         segments.append(("learn", end - done, end))
         done = end

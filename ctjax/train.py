@@ -34,7 +34,9 @@ def usage() -> str:
               "several), for KEY in", "                        " + ", ".join(
                   configuration.SWEEPABLE),
               "variants=[v1,v2,...]    the variants one by one, each algo[key=value,...], e.g. "
-              "sac_ct[ct.pairs=random]", "",
+              "sac_ct[ct.pairs=random]",
+              "protocol=authors        the authors' code's schedule (keys given beside it win):",
+              "                        " + " ".join(configuration.PRESETS["authors"]), "",
               "Examples:", "  python -m ctjax.train env=hopper algo=sac_ct seeds=8 steps=2e5",
               "  python -m ctjax.train env=ant 'sweep.algo=[sac,sac_ct]' seeds=4",
               "  python -m ctjax.train resume=runs/hopper-sac_ct-20261222-101500"]

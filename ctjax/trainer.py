@@ -6,7 +6,10 @@ The host loop (logs, progress, run directory) lives in :mod:`ctjax.runner`.
 Structure instead of conditionals, since under vmap a ``lax.cond`` on a batched predicate runs
 both branches: the warm-up of random actions is its own scan,
 and the policy delay is an inner scan of ``policy_delay`` critic steps followed by one actor
-step. Evaluation is a third program, run by the host after every learning chunk on the policy
+step. Under ``train.updates=per_episode`` (the authors' schedule) a member that ends an
+episode of L steps owes L updates and pays them before it steps its env again, while the
+other members go on: each iteration of the chunk's loop either steps a member's env or runs
+one of its updates, chosen per member, until every member has taken the chunk's env steps. Evaluation is a third program, run by the host after every learning chunk on the policy
 and the key the chunk ends with: kept apart, the programs (with the init program, a fourth)
 compile in background threads while earlier phases run (:mod:`ctjax.programs`), and the
 evaluation is compiled once for every chunk length. When no member uses continuous
@@ -43,6 +46,8 @@ class TrainState:
     env: EnvState
     key: jax.Array  # advanced by one split per stage; subkeys are used once
     step: jax.Array  # int32 env steps taken
+    updates: jax.Array  # int32 critic updates made
+    owed: jax.Array  # int32 updates owed for ended episodes (train.updates=per_episode)
     eval_key: jax.Array  # split off at the end of each learning chunk for its evaluation
 
 
@@ -97,6 +102,7 @@ def make_trainer(cfg: Program, env: Env | None = None, eval_env: Env | None = No
                           mixing=mixer.init(mixing_key, params.mixing),
                           buffer=replay.init(capacity, env.obs_size, env.action_size),
                           env=env.reset(env_key), key=run_key, step=jnp.zeros((), jnp.int32),
+                          updates=jnp.zeros((), jnp.int32), owed=jnp.zeros((), jnp.int32),
                           eval_key=jnp.zeros_like(run_key))
 
     def interact(state: TrainState, action: jax.Array, key: jax.Array):
@@ -137,19 +143,91 @@ def make_trainer(cfg: Program, env: Env | None = None, eval_env: Env | None = No
         metrics = {**jax.tree.map(jnp.mean, metrics), **actor_metrics,
                    "episodes": metrics["episodes"].sum(),
                    "return_sum": metrics["return_sum"].sum()}
-        return state.replace(agent=agent_state, key=key), metrics
+        return state.replace(agent=agent_state, key=key,
+                             updates=state.updates + agent.policy_delay), metrics
 
     def warmup(state: TrainState, params: MemberParams, length: int):
         del params
         state, metrics = jax.lax.scan(warmup_step, state, length=length)
         return state, _summarise(metrics, state)
 
-    def learn(state: TrainState, params: MemberParams, length: int):
-        """``length`` env steps of learning (a multiple of the policy delay)."""
+    def learn_per_step(state: TrainState, params: MemberParams, length: int):
+        """``length`` env steps of learning, one update after each (a multiple of the policy
+        delay)."""
+        started = state.updates
         state, metrics = jax.lax.scan(partial(learn_step, params), state,
                                       length=length // agent.policy_delay)
         key, eval_key = jax.random.split(state.key)
-        return state.replace(key=key, eval_key=eval_key), _summarise(metrics, state)
+        summary = {**_summarise(metrics, state), "updates": state.updates - started}
+        return state.replace(key=key, eval_key=eval_key), summary
+
+    def update(params: MemberParams, state: TrainState, key: jax.Array):
+        """One critic update from the buffer, and the actor's where the policy delay has come
+        round: ``(state, critic and c.t. metrics, actor metrics, whether the actor moved)``."""
+        sample_key, mix_key, critic_key, actor_key = jax.random.split(key, 4)
+        first, second, first_ended = replay.sample_pairs(
+            state.buffer, sample_key, batch_size, params.mixing.random_pairs)
+        mixing, batch, mix_metrics = state.mixing, first, {}
+        if mixing_used:
+            mixing, batch, mix_metrics = mixer.update(state.mixing, first, second, first_ended,
+                                                      params.mixing, mix_key)
+        critic_moved, critic_metrics = agent.update_critic(state.agent, batch, critic_key)
+        actor_moved, actor_metrics = agent.update_actor(critic_moved, batch, actor_key)
+        due = (state.updates + 1) % agent.policy_delay == 0
+        agent_state = jax.tree.map(lambda a, c: jnp.where(due, a, c), actor_moved, critic_moved)
+        state = state.replace(agent=agent_state, mixing=mixing, updates=state.updates + 1)
+        return state, {**mix_metrics, **critic_metrics}, actor_metrics, due
+
+    def learn_per_episode(state: TrainState, params: MemberParams, length: int):
+        """Until the member has taken ``length`` more env steps: an update while it owes any,
+        else an env step; an episode of L steps that ends adds L owed updates. Updates still
+        owed when the chunk's steps are taken carry over to the next chunk."""
+        target = state.step + length
+        _, like, actor_like, _ = jax.eval_shape(partial(update, params), state, state.key)
+        zeros = lambda tree: jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), tree)
+        started = state.updates
+
+        def body(carry):
+            state, sums, actor_sums, counts = carry
+            key, action_key, reset_key, update_key = jax.random.split(state.key, 4)
+            state = state.replace(key=key)
+            action = agent.explore(state.agent, state.env.obs, action_key)
+            stepped, episode = interact(state, action, reset_key)
+            ended = episode["episodes"] > 0
+            stepped = stepped.replace(owed=jnp.where(ended, state.env.t + 1, 0))
+            updated, metrics, actor_metrics, due = update(params, state, update_key)
+            updated = updated.replace(owed=state.owed - 1)
+            paying = state.owed > 0
+            state = jax.tree.map(lambda u, s: jnp.where(paying, u, s), updated, stepped)
+            add = lambda mask: lambda total, x: total + jnp.where(mask, x, 0)
+            sums = jax.tree.map(add(paying), sums, metrics)
+            actor_sums = jax.tree.map(add(paying & due), actor_sums, actor_metrics)
+            counts = {"updates": counts["updates"] + paying,
+                      "actor_updates": counts["actor_updates"] + (paying & due),
+                      "episodes": counts["episodes"] + jnp.where(paying, 0, episode["episodes"]),
+                      "return_sum": counts["return_sum"]
+                      + jnp.where(paying, 0.0, episode["return_sum"])}
+            return state, sums, actor_sums, counts
+
+        counts = {"updates": jnp.zeros((), jnp.int32), "actor_updates": jnp.zeros((), jnp.int32),
+                  "episodes": jnp.zeros((), jnp.int32), "return_sum": jnp.zeros(())}
+        state, sums, actor_sums, counts = jax.lax.while_loop(
+            lambda carry: carry[0].step < target, body,
+            (state, zeros(like), zeros(actor_like), counts))
+        mean = lambda total, n: jax.tree.map(
+            lambda x: jnp.where(n > 0, x / jnp.maximum(n, 1), jnp.nan), total)
+        episodes = counts["episodes"]
+        summary = {**mean(sums, counts["updates"]), **mean(actor_sums, counts["actor_updates"]),
+                   "episodes": episodes,
+                   "train_return": jnp.where(episodes > 0, counts["return_sum"]
+                                             / jnp.maximum(episodes, 1), jnp.nan),
+                   "nonfinite": state.env.nonfinite, "overflow": state.env.overflow,
+                   "diverged": diverged(state), "step": state.step,
+                   "updates": state.updates - started}
+        key, eval_key = jax.random.split(state.key)
+        return state.replace(key=key, eval_key=eval_key), summary
+
+    learn = learn_per_episode if cfg.train.updates == "per_episode" else learn_per_step
 
     def evaluate(agent_state: Any, eval_key: jax.Array) -> dict:
         """``eval.episodes`` deterministic episodes of the policy in ``agent_state`` (a
