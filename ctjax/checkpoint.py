@@ -17,7 +17,10 @@ import jax
 import jax.numpy as jnp
 import orbax.checkpoint as ocp
 
-from ctjax.config import ConfigError
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be resumed; the message is one line."""
 
 
 def _pack(state: Any) -> dict[str, Any]:
@@ -70,24 +73,24 @@ def restore(run_dir: Path, like: Any, expected: dict) -> tuple[Any, dict]:
     from the saving run's. One-line errors otherwise."""
     step = latest(run_dir)
     if step is None:
-        raise ConfigError(f"resume={str(run_dir)!r} has no complete checkpoint under "
+        raise CheckpointError(f"resume={str(run_dir)!r} has no complete checkpoint under "
                           "checkpoints/; nothing to resume")
     with _manager(run_dir) as manager:
         try:
             meta = manager.restore(step, args=ocp.args.Composite(
                 meta=ocp.args.JsonRestore()))["meta"]
         except Exception as error:  # orbax raises many types for unreadable files
-            raise ConfigError(f"checkpoint {step} in {run_dir} is unreadable: "
+            raise CheckpointError(f"checkpoint {step} in {run_dir} is unreadable: "
                               f"{type(error).__name__}") from None
         for key, value in expected.items():
             if meta.get("identity", {}).get(key) != value:
-                raise ConfigError(f"checkpoint {step} in {run_dir} does not match this run: "
+                raise CheckpointError(f"checkpoint {step} in {run_dir} does not match this run: "
                                   f"{key}={meta.get('identity', {}).get(key)!r}, run has "
                                   f"{value!r}")
         try:
             packed = manager.restore(step, args=ocp.args.Composite(
                 state=ocp.args.StandardRestore(_pack(like))))["state"]
         except Exception as error:
-            raise ConfigError(f"checkpoint {step} in {run_dir} is unreadable: "
+            raise CheckpointError(f"checkpoint {step} in {run_dir} is unreadable: "
                               f"{type(error).__name__}") from None
     return _unpack(packed, like), meta

@@ -21,11 +21,12 @@ import numpy as np
 from jax.experimental import multihost_utils
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-from ctjax.config import ConfigError
 
 AXIS = "members"
-# Launchers whose environment jax.distributed.initialize() reads on its own.
-MULTI_PROCESS_VARIABLES = ("JAX_COORDINATOR_ADDRESS", "SLURM_NTASKS", "OMPI_COMM_WORLD_SIZE")
+
+
+class DeviceError(ValueError):
+    """A device count the members cannot be spread over; the message is one line."""
 
 
 def join_hosts(environ: Mapping[str, str] = os.environ) -> bool:
@@ -51,21 +52,21 @@ def is_first_process() -> bool:
 def member_sharding(members: int, devices: int = 0) -> NamedSharding:
     """The sharding of the member axis over the first ``devices`` devices (0: all of them).
 
-    Raises ConfigError when the members do not split evenly: padding would train members that
+    Raises DeviceError when the members do not split evenly: padding would train members that
     nobody asked for, so the user picks the count.
     """
     available = jax.devices()
     count = devices or len(available)
     if count > len(available):
-        raise ConfigError(f"devices={devices} is more than the {len(available)} "
+        raise DeviceError(f"devices={devices} is more than the {len(available)} "
                           f"{available[0].platform} devices here; allowed: 0 (all) to "
                           f"{len(available)}")
     if jax.process_count() > 1 and count != len(available):
-        raise ConfigError(f"devices={devices} leaves out other hosts' devices; allowed with "
+        raise DeviceError(f"devices={devices} leaves out other hosts' devices; allowed with "
                           f"{jax.process_count()} processes: 0 (all {len(available)})")
     if members % count:
         divisors = [d for d in range(1, len(available) + 1) if members % d == 0]
-        raise ConfigError(f"{members} members do not split evenly over {count} devices; "
+        raise DeviceError(f"{members} members do not split evenly over {count} devices; "
                           f"allowed: a member count (seeds x variants) that is a multiple of "
                           f"{count}, or devices= one of {divisors}")
     mesh = Mesh(np.asarray(available[:count]), (AXIS,))

@@ -40,6 +40,7 @@ from ctjax.config import Config, ConfigError, schedule
 from ctjax.logs import EVAL_COLUMNS, TRAIN_COLUMNS, Table, log_segment
 from ctjax.members import Member, expand
 from ctjax.tasks import physics
+from ctjax.tasks.interface import Env
 from ctjax.trainer import diverged, make_trainer
 
 EVALUATE = ("evaluate", None)
@@ -54,11 +55,12 @@ def check_out_dir(out: str) -> None:
 
 
 @functools.lru_cache(maxsize=4)
-def _programs(program: configuration.Program, members: int):
+def _programs(program: configuration.Program, members: int, env: Env | None = None):
     """The trainer, the member sharding and a cache of its compiled programs for one
-    ``Program``: runs in one process with the same program (a notebook's, a test's) reuse
-    them."""
-    return make_trainer(program), devices.member_sharding(members, program.devices), {}
+    ``Program`` (on ``env`` where given): runs in one process with the same program (a
+    notebook's, a test's) reuse them."""
+    trainer = make_trainer(program, env=env)
+    return trainer, devices.member_sharding(members, program.devices), {}
 
 
 @dataclass
@@ -88,16 +90,17 @@ def with_physics_resolved(cfg: Config) -> Config:
     return dataclasses.replace(cfg, program=program)
 
 
-def prepare(cfg: Config) -> Prepared:
+def prepare(cfg: Config, env: Env | None = None) -> Prepared:
     """Expands the members, starts the compiles, restores or initialises the state, and
-    opens the run directory (writing only once the config has been checked)."""
+    opens the run directory (writing only once the config has been checked); ``env``, where
+    given, is trained on instead of the task the config names."""
     cfg = with_physics_resolved(cfg)
     program, resume = cfg.program, cfg.run.resume is not None
     out = Path(cfg.run.out)
     if not resume:
         check_out_dir(cfg.run.out)
     members = expand(program, cfg.run.seed)
-    trainer, sharding, compiled = _programs(program, len(members))
+    trainer, sharding, compiled = _programs(program, len(members), env)
     params, like = programs.placed(trainer, members, sharding)
     identity = checkpoint.identity(program, len(members), like)
     writes = devices.is_first_process()
@@ -218,12 +221,13 @@ def finish(prepared: Prepared, outcome: dict) -> dict | None:
 
 
 def run(cfg: Config, progress: Progress | None = None,
-        should_stop: Callable[[], str | None] = lambda: None) -> Path:
+        should_stop: Callable[[], str | None] = lambda: None, env: Env | None = None) -> Path:
     """Trains every member of ``cfg`` (or resumes ``cfg.run.resume``) and returns the run
     directory; ``summary.json`` there says whether it finished (``finished``) or where and why
-    it stopped (``step``, ``stopped``)."""
+    it stopped (``step``, ``stopped``). ``env`` (a :class:`ctjax.tasks.interface.Env`) replaces
+    the task that ``cfg`` names: a task of one's own, or a test's toy."""
     progress = progress or (lambda step, info: None)
-    prepared = prepare(cfg)
+    prepared = prepare(cfg, env)
     progress(prepared.start, {"event": "start", "members": len(prepared.members),
                               "steps": cfg.program.steps, "out": prepared.out.absolute(),
                               "compiling": prepared.compiling.missing})

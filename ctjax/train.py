@@ -16,8 +16,13 @@ from tqdm import tqdm
 
 from ctjax import config as configuration
 from ctjax import devices, runner
+from ctjax.checkpoint import CheckpointError
 from ctjax.config import Config, ConfigError
+from ctjax.devices import DeviceError
 from ctjax.tasks.physics import PhysicsError
+
+# Bad input or a run that cannot go on as asked: one line, exit 2, nothing written.
+USER_ERRORS = (ConfigError, CheckpointError, DeviceError, PhysicsError)
 
 EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
@@ -154,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
         cfg = Config.parse(argv)
         with Interrupts() as interrupts:
             runner.run(cfg, Console(cfg, enabled=devices.is_first_process()), interrupts.reason)
-    except (ConfigError, PhysicsError) as error:
+    except USER_ERRORS as error:
         print(f"ctjax: error: {error}", file=sys.stderr)
         return 2
     return EXIT_CODES[interrupts.received] if interrupts.received else 0

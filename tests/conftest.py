@@ -10,6 +10,7 @@ import jax.numpy as jnp
 import pytest
 
 from ctjax import runner, trainer
+from ctjax.config import Config
 from ctjax.train import main
 from ctjax.tasks.interface import Env, EnvState, StepOutput, autoreset
 
@@ -75,14 +76,14 @@ def toy_trainer(cfg):
     return trainer.make_trainer(cfg, env=toy_env())
 
 
-@pytest.fixture
-def toy_runs(monkeypatch):
-    """Whole runs on the toy env: ``runner.make_trainer`` patched, its program cache emptied
-    before and after so that no MJX program is reused for the toy env or the other way."""
-    runner._programs.cache_clear()
-    monkeypatch.setattr(runner, "make_trainer", toy_trainer)
-    yield
-    runner._programs.cache_clear()
+TOY = toy_env()  # one env object, so that runs of the same program share its compiles
+
+
+def toy_run(argv: list[str], progress=None) -> int:
+    """A whole run on the toy env through ``ctjax.run``, as the command line runs it; 0 when
+    it finished or stopped as asked."""
+    runner.run(Config.parse(argv), progress, env=TOY)
+    return 0
 
 
 @pytest.fixture(scope="session")

@@ -17,9 +17,7 @@ import numpy as np
 from ctjax import config, programs, runner
 from ctjax.members import expand
 from ctjax.train import main as train
-from tests.conftest import TINY, toy_trainer
-
-runner.make_trainer = toy_trainer
+from tests.conftest import TINY, TOY, toy_run
 
 
 def initial_states_identical(argv: list[str]) -> bool:
@@ -27,7 +25,7 @@ def initial_states_identical(argv: list[str]) -> bool:
     for count in (1, 4):
         cfg = config.parse([*argv, f"devices={count}"])
         members = expand(cfg.program, cfg.run.seed)
-        trainer, sharding, _ = runner._programs(cfg.program, len(members))
+        trainer, sharding, _ = runner._programs(cfg.program, len(members), TOY)
         params, _ = programs.placed(trainer, members, sharding)
         state = programs.lowered_program(trainer, ("init", None), None, params, sharding).compile()(
             params)
@@ -40,9 +38,9 @@ def main(out: Path) -> None:
     argv = [*TINY, "algo=sac_ct", "seeds=4", "checkpoint.every=40"]
     report = {"devices": jax.device_count(), "initial_identical": initial_states_identical(argv)}
     for name, extra in [("one", ["devices=1"]), ("four", ["devices=4"])]:
-        assert train([*argv, *extra, f"out={out / name}"]) == 0
-    assert train([*argv, "devices=4", "stop_after=80", f"out={out / 'moved'}"]) == 0
-    assert train([f"resume={out / 'moved'}", "devices=2"]) == 0
+        assert toy_run([*argv, *extra, f"out={out / name}"]) == 0
+    assert toy_run([*argv, "devices=4", "stop_after=80", f"out={out / 'moved'}"]) == 0
+    assert toy_run([f"resume={out / 'moved'}", "devices=2"]) == 0
     errors = io.StringIO()
     with contextlib.redirect_stderr(errors):
         report["uneven_exit"] = train([*argv, "seeds=3", "devices=4", f"out={out / 'uneven'}"])

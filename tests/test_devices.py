@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from ctjax import devices
-from ctjax.config import ConfigError
+from ctjax.devices import DeviceError
 
 pytestmark = pytest.mark.xdist_group("multidevice")  # one worker runs the 4-device process once
 
@@ -70,7 +70,7 @@ def test_members_that_do_not_split_over_the_devices_fail_in_one_line(sharded_run
 
 
 def test_more_devices_than_exist_is_a_config_error():
-    with pytest.raises(ConfigError, match="devices=64 is more than"):
+    with pytest.raises(DeviceError, match="devices=64 is more than"):
         devices.member_sharding(64, 64)
 
 

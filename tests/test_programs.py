@@ -5,8 +5,9 @@ import threading
 
 import pytest
 
-from ctjax import programs
-from ctjax.train import main
+from ctjax import config, programs
+from ctjax.train import Console
+from tests.conftest import toy_run
 
 
 class _Lowered:
@@ -99,11 +100,12 @@ def test_the_evaluation_compiles_only_once_the_learning_program_has(lowered):
     compiling.wait_all()
 
 
-def test_a_second_run_of_the_same_program_in_one_process_compiles_nothing(toy_runs, tiny_args,
-                                                                          capsys):
-    assert main(tiny_args("seeds=2", "seed=0", out="first")) == 0
+def test_a_second_run_of_the_same_program_in_one_process_compiles_nothing(tiny_args, capsys):
+    first = tiny_args("seeds=2", "seed=0", out="first")
+    assert toy_run(first, Console(config.Config.parse(first))) == 0
     assert "ctjax: compiling" in capsys.readouterr().out
-    assert main(tiny_args("seeds=2", "seed=5", "checkpoint.every=40", out="second")) == 0
+    second = tiny_args("seeds=2", "seed=5", "checkpoint.every=40", out="second")
+    assert toy_run(second, Console(config.Config.parse(second))) == 0
     printed = capsys.readouterr().out
     assert "ctjax: compiling" not in printed and "compile 0.0 s (waited 0.0 s)" in printed
 

@@ -11,9 +11,8 @@ import pytest
 from ctjax import config
 from ctjax.members import expand, member_params
 from ctjax.tasks.interface import Env, autoreset, finish_step, initial_state
-from ctjax.train import main
 from ctjax.trainer import compile_members, make_trainer
-from tests.conftest import toy_env
+from tests.conftest import toy_env, toy_run
 
 EPISODE = 5
 SMALL = ["train.batch_size=8", "train.hidden_size=8", "eval.episodes=2", "eval.every=40",
@@ -113,12 +112,12 @@ def test_per_step_updates_once_per_env_step():
         assert np.all(owed == 0) and np.all(made == 40)
 
 
-def test_a_run_under_the_authors_protocol_resumes_exactly(toy_runs, tiny_args, tmp_path):
+def test_a_run_under_the_authors_protocol_resumes_exactly(tiny_args, tmp_path):
     base = tiny_args("protocol=authors", "seeds=2", "checkpoint.every=40", out="whole")
-    assert main(base) == 0
+    assert toy_run(base) == 0
     cut = tiny_args("protocol=authors", "seeds=2", "checkpoint.every=40", "stop_after=80",
                     out="cut")
-    assert main(cut) == 0
-    assert main([f"resume={tmp_path / 'cut'}"]) == 0
+    assert toy_run(cut) == 0
+    assert toy_run([f"resume={tmp_path / 'cut'}"]) == 0
     for name in ("eval.csv", "train.csv"):
         assert (tmp_path / "cut" / name).read_bytes() == (tmp_path / "whole" / name).read_bytes()

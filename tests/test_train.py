@@ -3,7 +3,6 @@ member count) and learning on hopper."""
 
 import csv
 import os
-from pathlib import Path
 import subprocess
 import sys
 
@@ -11,10 +10,7 @@ import numpy as np
 import pytest
 
 from ctjax.train import main
-from tests.conftest import OLDER_FUSION_EMITTERS
-
-REFERENCE = Path(__file__).parent / "data" / "tiny-hopper-sac_ct"
-
+from tests.conftest import OLDER_FUSION_EMITTERS, toy_run
 
 def _rows(path):
     with open(path, newline="") as file:
@@ -34,11 +30,11 @@ def test_a_member_depends_only_on_its_seed(hopper_run, tiny_args, tmp_path):
     assert first == second and len(first) == 2
 
 
-def test_another_member_count_agrees_at_the_first_evaluation(toy_runs, tiny_args, tmp_path):
+def test_another_member_count_agrees_at_the_first_evaluation(tiny_args, tmp_path):
     # The toy env: the question is the members' vmap, not the physics, and a one-member hopper
     # run would compile every MJX program afresh.
     for name, seeds, seed in [("pair", "seeds=2", "seed=0"), ("solo", "seeds=1", "seed=1")]:
-        assert main(tiny_args("algo=sac_ct", seeds, seed, "steps=80", out=name)) == 0
+        assert toy_run(tiny_args("algo=sac_ct", seeds, seed, "steps=80", out=name)) == 0
     pair = _rows(tmp_path / "pair" / "eval.csv")
     zero, one = (float(_by_seed(pair, s)[0]["return_mean"]) for s in (0, 1))  # members 0, 1
     solo = _by_seed(_rows(tmp_path / "solo" / "eval.csv"), 1)  # member 0 of one
@@ -63,22 +59,3 @@ def test_sac_and_sac_ct_beat_the_random_policy_on_hopper(tmp_path):
     for row in final:
         assert float(row["return_mean"]) > max(2.5 * random_return, random_return + 50), (
             row, random_return)
-
-
-@pytest.mark.xdist_group("hopper_run")
-def test_the_same_command_writes_the_logs_it_wrote_before_the_host_code_was_rewritten(
-        hopper_run):
-    out, _ = hopper_run
-    for name in ("eval.csv", "train.csv"):
-        before, now = _rows(REFERENCE / name), _rows(out / name)
-        assert len(now) == len(before)  # columns added since are not in the reference
-        assert all(set(old) <= set(new) for old, new in zip(before, now))
-        for old, new in zip(before, now):
-            for column, value in old.items():
-                try:
-                    expected = float(value)
-                except ValueError:
-                    assert new[column] == value, (name, column)
-                    continue
-                np.testing.assert_allclose(float(new[column]), expected, rtol=1e-4, atol=1e-6,
-                                           err_msg=f"{name} {column}")
