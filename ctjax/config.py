@@ -160,7 +160,7 @@ class RunSettings:
 
     seed: int = option(0, "members of a variant use seeds seed, seed+1, ...")
     out: str | None = option(None, "run directory (new or empty); none: "
-                             "runs/<env>-<algo>-<time>")
+                             "runs/<env>-<algo>-<time> (a sweep: <env>-<N>-variants-<time>)")
     checkpoint: CheckpointConfig = option(CheckpointConfig, "")
     resume: str | None = option(None, "a run directory to continue from its newest checkpoint")
     stop_after: int | None = option(None, "checkpoint and stop at the first chunk end at or "
@@ -337,8 +337,13 @@ RESUMABLE = ("steps", "devices", "physics.impl", *INVOCATION)  # keys that resum
 def parse(argv: list[str]) -> Config:
     """Builds a validated, resolved Config from ``key=value`` strings. With ``resume=DIR`` the
     run's saved ``config.json`` is the base and only ``RESUMABLE`` keys may be given."""
+    keys = [arg.partition("=")[0] for arg in argv]
+    twice = next((key for key in keys if keys.count(key) > 1), None)
+    if twice is not None:
+        given = ", ".join(arg for arg in argv if arg.partition("=")[0] == twice)
+        raise ConfigError(f"{twice} is given more than once ({given}); allowed: each key once")
     resume = [arg.partition("=")[2] for arg in argv if arg.partition("=")[0] == "resume"]
-    return _resumed(Path(resume[-1]), argv) if resume else _parse(argv)
+    return _resumed(Path(resume[0]), argv) if resume else _parse(argv)
 
 
 def _with_presets(argv: list[str]) -> list[str]:
@@ -381,7 +386,8 @@ def _parse(argv: list[str]) -> Config:
     if values.get("out") is None:
         stamp = time.strftime("%Y%m%d-%H%M%S")
         env = env_file_name(values["env"])
-        values["out"] = f"runs/{env}-{values.get('algo', 'sac_ct')}-{stamp}"
+        named = values["algo"] if len(variants) == 1 else f"{len(variants)}-variants"
+        values["out"] = f"runs/{env}-{named}-{stamp}"
     default_iterations, default_ls = SOLVER_DEFAULTS[values["env"]]
     if values.get("physics.iterations") is None:
         values["physics.iterations"] = default_iterations

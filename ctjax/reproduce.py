@@ -125,6 +125,9 @@ def report(argv: list[str]) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    if any(arg in ("-h", "--help", "help") for arg in argv):
+        print(__doc__.strip())
+        return 0
     try:
         if argv[:1] == ["table1"]:
             return table1(argv[1:])

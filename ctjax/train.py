@@ -11,6 +11,7 @@ from __future__ import annotations
 import signal
 import sys
 import time
+from pathlib import Path
 
 from tqdm import tqdm
 
@@ -101,7 +102,7 @@ class Console:
             summary = info["summary"]
             if info["stopped"]:
                 print(f"ctjax: stopped at step {step} ({info['stopped']}); continue with: "
-                      f"python -m ctjax.train resume={out}")
+                      f"python -m ctjax.train resume={Path(out).absolute()}")
             elif summary is not None:
                 timing, overflow = summary["timing"], summary["overflow"]
                 print(f"ctjax: {summary['members']} members x {summary['steps']} steps, "

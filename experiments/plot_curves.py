@@ -34,7 +34,10 @@ def main() -> None:
     parser.add_argument("run_dir", type=Path)
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
-    import matplotlib
+    try:
+        import matplotlib
+    except ImportError:
+        raise SystemExit("plot_curves needs matplotlib: pip install -e '.[plot]'") from None
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -131,3 +131,17 @@ def test_help_lists_every_key_with_its_default_and_starts_nothing(tmp_path):
     assert rows["steps"] == "200000" and rows["ct.tolerance"] == "0.1" and rows["out"] == "none"
     assert "one of sac, sac_ct, td3, td3_ct" in result.stdout and "1e5" in result.stdout
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_key_given_twice_is_a_one_line_error_that_writes_nothing(tmp_path, capsys,
+                                                                   monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["env=hopper", "env=walker", "steps=100"]) == 2
+    err = capsys.readouterr().err
+    assert "env is given more than once (env=hopper, env=walker)" in err
+    assert err.count("\n") == 1 and not any(tmp_path.iterdir())
+
+
+def test_a_sweep_s_default_run_directory_names_its_variant_count():
+    assert config.parse(["sweep.algo=[sac,sac_ct]"]).run.out.startswith("runs/hopper-2-variants-")
+    assert config.parse(["algo=td3"]).run.out.startswith("runs/hopper-td3-")

@@ -191,3 +191,8 @@ def test_the_family_comparison_sets_each_familys_effect_beside_the_other(tmp_pat
     change = report.difference_of_effects_ci(a + 500, b, a, b)
     assert row.startswith("| hopper | SAC | -100 [-753, +552] | +400 [")
     assert f"| +500 [{change[0]:+.0f}, {change[1]:+.0f}] |" in row
+
+
+def test_the_study_command_s_help_prints_its_usage(capsys):
+    assert reproduce.main(["--help"]) == 0
+    assert "python -m ctjax.reproduce table1 out=runs/paper" in capsys.readouterr().out

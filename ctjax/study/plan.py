@@ -91,7 +91,10 @@ def runs(envs=ENVS, learners=LEARNERS, seeds: int = 10, extra: tuple[str, ...] =
     for learner in learners:
         for env in envs:
             variants = ",".join(label.replace(" ", ",") for label in VARIANTS[learner])
-            argv = (f"env={env}", f"variants=[{variants}]", f"seeds={seeds}", *PROTOCOL, *extra)
+            given = {arg.partition("=")[0] for arg in extra}
+            base = [arg for arg in (f"env={env}", f"variants=[{variants}]", f"seeds={seeds}",
+                                    *PROTOCOL) if arg.partition("=")[0] not in given]
+            argv = (*base, *extra)
             out.append(StudyRun(f"{env_file_name(env)}-{learner}", env, learner, argv))
     return out
 
