@@ -12,9 +12,22 @@ tasks, many seeds and variants in one compiled JAX program.
 :mod:`ctjax.runner`); the command line, ``python -m ctjax.train``, is a thin shell around it.
 """
 
-from ctjax.config import Config, ConfigError
-from ctjax.logs import RunLogs, load_run
-from ctjax.runner import run
+from ctjax.config import Config
+from ctjax.errors import ConfigError
 
 __all__ = ["Config", "ConfigError", "RunLogs", "load_run", "run"]
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    """``run``, ``load_run`` and ``RunLogs`` import JAX and numpy on first use, so that a
+    command's ``--help`` and its one-line errors come before that cost."""
+    if name == "run":
+        from ctjax.runner import run
+
+        return run
+    if name in ("load_run", "RunLogs"):
+        from ctjax import logs
+
+        return getattr(logs, name)
+    raise AttributeError(f"module 'ctjax' has no attribute {name!r}")

@@ -17,10 +17,8 @@ import jax
 import jax.numpy as jnp
 import orbax.checkpoint as ocp
 
+from ctjax.errors import CheckpointError
 
-
-class CheckpointError(ValueError):
-    """A checkpoint that cannot be resumed; the message is one line."""
 
 
 def _pack(state: Any) -> dict[str, Any]:

@@ -23,6 +23,7 @@ import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ctjax.errors import ConfigError
 from ctjax.tasks.solver import IMPLS, SOLVER_DEFAULTS
 
 ENV_ALIASES = {"hopper": "hopper", "walker": "walker", "walker2d": "walker", "ant": "ant",
@@ -45,10 +46,6 @@ CHOICES = {"env": tuple(ENV_ALIASES), "algo": tuple(ALGOS), "physics.impl": IMPL
 # Keys whose values may differ between members of one compiled program: they are array leaves
 # of the members' params, not shapes or code.
 SWEEPABLE = ("algo", "ct.tolerance", "ct.beta", "ct.tune_beta", "ct.pairs", "ct.ratio")
-
-
-class ConfigError(ValueError):
-    """Bad user input; the message is a single line meant for the terminal."""
 
 
 def option(default, help: str):

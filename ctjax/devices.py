@@ -21,12 +21,12 @@ import numpy as np
 from jax.experimental import multihost_utils
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
+from ctjax.errors import DeviceError
+
 
 AXIS = "members"
 
 
-class DeviceError(ValueError):
-    """A device count the members cannot be spread over; the message is one line."""
 
 
 def join_hosts(environ: Mapping[str, str] = os.environ) -> bool:

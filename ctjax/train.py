@@ -16,14 +16,8 @@ from pathlib import Path
 from tqdm import tqdm
 
 from ctjax import config as configuration
-from ctjax import devices, runner
-from ctjax.checkpoint import CheckpointError
-from ctjax.config import Config, ConfigError
-from ctjax.devices import DeviceError
-from ctjax.tasks.physics import PhysicsError
-
-# Bad input or a run that cannot go on as asked: one line, exit 2, nothing written.
-USER_ERRORS = (ConfigError, CheckpointError, DeviceError, PhysicsError)
+from ctjax.config import Config
+from ctjax.errors import UserError
 
 EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
@@ -154,13 +148,15 @@ def main(argv: list[str] | None = None) -> int:
     if any(arg in ("-h", "--help", "help") for arg in argv):
         print(usage())
         return 0
-    devices.join_hosts()
-    runner.use_compilation_cache()
     try:
         cfg = Config.parse(argv)
+        from ctjax import devices, runner  # JAX: after the settings are checked
+
+        devices.join_hosts()
+        runner.use_compilation_cache()
         with Interrupts() as interrupts:
             runner.run(cfg, Console(cfg, enabled=devices.is_first_process()), interrupts.reason)
-    except USER_ERRORS as error:
+    except UserError as error:
         print(f"ctjax: error: {error}", file=sys.stderr)
         return 2
     return EXIT_CODES[interrupts.received] if interrupts.received else 0

@@ -44,6 +44,12 @@ TINY = ["steps=120", "train.warmup=40", "eval.every=40", "train.batch_size=16",
         "train.hidden_size=16", "eval.episodes=2", "physics.episode_length=20"]
 
 
+def override(argv: list[str], *changes: str) -> list[str]:
+    """``argv`` with the keys of ``changes`` set to theirs (a key may be given once)."""
+    keys = {change.partition("=")[0] for change in changes}
+    return [arg for arg in argv if arg.partition("=")[0] not in keys] + list(changes)
+
+
 def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7) -> Env:
     """A point that the action pushes; it 'falls' (terminates) when it leaves the unit box."""
     def reset(key):
@@ -99,5 +105,5 @@ def hopper_run(tmp_path_factory):
 def tiny_args(tmp_path):
     """Returns ``f(*overrides) -> argv`` for a tiny run writing under a fresh directory."""
     def make(*overrides, out="run"):
-        return [*TINY, f"out={tmp_path / out}", *overrides]
+        return override([*TINY, f"out={tmp_path / out}"], *overrides)
     return make

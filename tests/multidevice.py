@@ -17,7 +17,7 @@ import numpy as np
 from ctjax import config, programs, runner
 from ctjax.members import expand
 from ctjax.train import main as train
-from tests.conftest import TINY, TOY, toy_run
+from tests.conftest import TINY, TOY, override, toy_run
 
 
 def initial_states_identical(argv: list[str]) -> bool:
@@ -43,7 +43,7 @@ def main(out: Path) -> None:
     assert toy_run([f"resume={out / 'moved'}", "devices=2"]) == 0
     errors = io.StringIO()
     with contextlib.redirect_stderr(errors):
-        report["uneven_exit"] = train([*argv, "seeds=3", "devices=4", f"out={out / 'uneven'}"])
+        report["uneven_exit"] = train(override(argv, "seeds=3", "devices=4", f"out={out / 'uneven'}"))
     report["uneven_error"] = errors.getvalue()
     report["uneven_wrote"] = (out / "uneven").exists()
     (out / "report.json").write_text(json.dumps(report))

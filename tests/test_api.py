@@ -8,7 +8,7 @@ import pytest
 
 import ctjax
 from ctjax import config
-from tests.conftest import TINY
+from tests.conftest import TINY, override
 
 README = Path(__file__).parents[1] / "README.md"
 
@@ -22,7 +22,7 @@ def readme_example() -> str:
 def test_the_readme_example_trains_and_loads_each_seeds_score(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(ctjax.Config, "parse",
-                        classmethod(lambda cls, argv: config.parse([*argv, *TINY])))
+                        classmethod(lambda cls, argv: config.parse(override(argv, *TINY))))
     example = readme_example()
     assert len(example.strip().splitlines()) <= 6
     namespace = {}

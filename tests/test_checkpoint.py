@@ -17,7 +17,7 @@ from ctjax import checkpoint, config, devices, programs
 from ctjax.members import expand, member_params
 from ctjax.train import main
 from ctjax.trainer import compile_members, diverged, make_trainer
-from tests.conftest import toy_trainer
+from tests.conftest import override, toy_trainer
 
 pytestmark = pytest.mark.xdist_group("hopper_run")  # one worker builds the shared run once
 
@@ -39,14 +39,14 @@ def _restored(run_dir, argv):
 def test_same_command_twice_gives_identical_logs(hopper_run, tmp_path):
     out, argv = hopper_run
     again = tmp_path / "again"
-    assert main([*argv, f"out={again}"]) == 0
+    assert main(override(argv, f"out={again}")) == 0
     assert _logs(again) == _logs(out)
 
 
 def test_run_stopped_at_each_checkpoint_and_resumed_is_bit_identical(hopper_run, tmp_path, capsys):
     out, argv = hopper_run
     split = tmp_path / "split"
-    assert main([*argv, f"out={split}", "stop_after=40"]) == 0  # after the warm-up
+    assert main(override(argv, f"out={split}", "stop_after=40")) == 0  # after the warm-up
     assert "resume=" in capsys.readouterr().out
     stopped = json.loads((split / "summary.json").read_text())
     assert (stopped["finished"], stopped["step"], stopped["stopped"]) == (False, 40,
@@ -58,7 +58,7 @@ def test_run_stopped_at_each_checkpoint_and_resumed_is_bit_identical(hopper_run,
     assert finished["finished"] and finished["timing"]["resumed_at"] == 80
 
     whole, _ = _restored(out, argv)
-    resumed, meta = _restored(split, [*argv, f"out={split}"])
+    resumed, meta = _restored(split, override(argv, f"out={split}"))
     assert meta["step"] == 120
     jax.tree.map(lambda a, b: np.testing.assert_array_equal(np.asarray(a), np.asarray(b)),
                  whole, resumed)
@@ -91,7 +91,7 @@ def test_ctrl_c_checkpoints_at_the_segment_end_and_the_run_resumes_bit_identical
         hopper_run, tmp_path):
     out, argv = hopper_run
     stopped = tmp_path / "interrupted"
-    process = _spawn([*argv, "checkpoint.every=1000", f"out={stopped}"], subprocess.PIPE)
+    process = _spawn(override(argv, "checkpoint.every=1000", f"out={stopped}"), subprocess.PIPE)
     deadline = time.time() + 300
     while _lines(stopped / "train.csv") < 3 and time.time() < deadline:  # the warm-up's rows
         time.sleep(0.002)
@@ -127,7 +127,7 @@ def test_kill_9_during_a_checkpoint_write_loses_only_the_steps_since_the_one_bef
     # half-written directory, and a second killed process would add about 90 s to the suite.
     out, argv = hopper_run
     killed = tmp_path / "mid_write"
-    process = _spawn([*argv, f"out={killed}"])
+    process = _spawn(override(argv, f"out={killed}"))
 
     def writing_a_later_one():
         names = _entries(killed)

@@ -7,6 +7,7 @@ import pytest
 
 from ctjax import config
 from ctjax.members import expand, member_params
+from tests.conftest import override
 
 
 def test_aliases_and_solver_defaults_are_resolved_once():
@@ -102,9 +103,9 @@ def test_what_only_the_run_uses_leaves_the_program_unchanged():
     program = config.parse([*base, "out=a"]).program
     for run_only in (["out=b"], ["out=a", "seed=7"], ["out=a", "checkpoint.every=1000"],
                      ["out=a", "stop_after=5000", "time_limit=60"]):
-        assert config.parse([*base, *run_only]).program == program
+        assert config.parse(override(base, *run_only)).program == program
     for shaping in (["seeds=3"], ["ct.tolerance=0.2"], ["train.batch_size=128"]):
-        assert config.parse([*base, "out=a", *shaping]).program != program
+        assert config.parse(override([*base, "out=a"], *shaping)).program != program
 
 
 def test_the_saved_config_leaves_out_how_one_call_ran():

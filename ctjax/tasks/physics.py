@@ -31,6 +31,7 @@ import jax
 import jax.numpy as jnp
 import mujoco
 
+from ctjax.errors import PhysicsError
 from ctjax.tasks.solver import IMPLS
 
 # MJX prints this on stdout when the optional warp-lang is absent, which is the JAX
@@ -72,10 +73,6 @@ MARGIN = 2  # room over the measured maxima, for gaits that random actions do no
 # at their models' own solvers is 8-20x slower than Warp's (physics alone).
 WARP_FASTER = ("hopper", "walker", "cheetah", "gym/hopper", "gym/walker", "gym/ant",
                "gym/cheetah")
-
-
-class PhysicsError(ValueError):
-    """A physics setting this machine cannot run; the message is one line."""
 
 
 def warp_installed() -> bool:
