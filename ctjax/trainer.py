@@ -119,11 +119,9 @@ def make_trainer(cfg: Program, env: Env | None = None, eval_env: Env | None = No
         action = jax.random.uniform(action_key, (env.action_size,), minval=-1.0, maxval=1.0)
         return interact(state.replace(key=key), action, reset_key)
 
-    def critic_step(params: MemberParams, state: TrainState, _):
-        key, action_key, reset_key, sample_key, mix_key, critic_key = jax.random.split(
-            state.key, 6)
-        action = agent.explore(state.agent, state.env.obs, action_key)
-        state, episode_metrics = interact(state.replace(key=key), action, reset_key)
+    def train_critic(params: MemberParams, state: TrainState, sample_key, mix_key, critic_key):
+        """Pairs from the buffer, mixed where the member uses c.t., one discriminator and
+        beta step, and one critic step: ``(state, batch, metrics)``."""
         first, second, first_ended = replay.sample_pairs(
             state.buffer, sample_key, batch_size, params.mixing.random_pairs)
         mixing, batch, mix_metrics = state.mixing, first, {}
@@ -131,8 +129,16 @@ def make_trainer(cfg: Program, env: Env | None = None, eval_env: Env | None = No
             mixing, batch, mix_metrics = mixer.update(state.mixing, first, second, first_ended,
                                                       params.mixing, mix_key)
         agent_state, critic_metrics = agent.update_critic(state.agent, batch, critic_key)
-        state = state.replace(agent=agent_state, mixing=mixing)
-        return state, (batch, {**episode_metrics, **mix_metrics, **critic_metrics})
+        return (state.replace(agent=agent_state, mixing=mixing), batch,
+                {**mix_metrics, **critic_metrics})
+
+    def critic_step(params: MemberParams, state: TrainState, _):
+        key, action_key, reset_key, sample_key, mix_key, critic_key = jax.random.split(
+            state.key, 6)
+        action = agent.explore(state.agent, state.env.obs, action_key)
+        state, episode_metrics = interact(state.replace(key=key), action, reset_key)
+        state, batch, metrics = train_critic(params, state, sample_key, mix_key, critic_key)
+        return state, (batch, {**episode_metrics, **metrics})
 
     def learn_step(params: MemberParams, state: TrainState, _):
         state, (batches, metrics) = jax.lax.scan(
@@ -165,18 +171,12 @@ def make_trainer(cfg: Program, env: Env | None = None, eval_env: Env | None = No
         """One critic update from the buffer, and the actor's where the policy delay has come
         round: ``(state, critic and c.t. metrics, actor metrics, whether the actor moved)``."""
         sample_key, mix_key, critic_key, actor_key = jax.random.split(key, 4)
-        first, second, first_ended = replay.sample_pairs(
-            state.buffer, sample_key, batch_size, params.mixing.random_pairs)
-        mixing, batch, mix_metrics = state.mixing, first, {}
-        if mixing_used:
-            mixing, batch, mix_metrics = mixer.update(state.mixing, first, second, first_ended,
-                                                      params.mixing, mix_key)
-        critic_moved, critic_metrics = agent.update_critic(state.agent, batch, critic_key)
-        actor_moved, actor_metrics = agent.update_actor(critic_moved, batch, actor_key)
+        state, batch, metrics = train_critic(params, state, sample_key, mix_key, critic_key)
+        actor_moved, actor_metrics = agent.update_actor(state.agent, batch, actor_key)
         due = (state.updates + 1) % agent.policy_delay == 0
-        agent_state = jax.tree.map(lambda a, c: jnp.where(due, a, c), actor_moved, critic_moved)
-        state = state.replace(agent=agent_state, mixing=mixing, updates=state.updates + 1)
-        return state, {**mix_metrics, **critic_metrics}, actor_metrics, due
+        agent_state = jax.tree.map(lambda a, c: jnp.where(due, a, c), actor_moved, state.agent)
+        return (state.replace(agent=agent_state, updates=state.updates + 1), metrics,
+                actor_metrics, due)
 
     def learn_per_episode(state: TrainState, params: MemberParams, length: int):
         """Until the member has taken ``length`` more env steps: an update while it owes any,

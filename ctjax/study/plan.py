@@ -119,15 +119,20 @@ def status(run_dir: Path) -> str:
     return "pending"
 
 
+def tail(path: Path, size: int = 4096) -> str:
+    """The last ``size`` bytes of the file at ``path``, as text."""
+    with path.open("rb") as file:
+        file.seek(0, 2)
+        file.seek(max(0, file.tell() - size))
+        return file.read().decode(errors="replace")
+
+
 def progress(run_dir: Path) -> int:
     """The env steps the run has logged (the last row of ``train.csv``), 0 before any."""
     path = run_dir / "train.csv"
     if not path.is_file():
         return 0
-    with path.open("rb") as file:
-        file.seek(0, 2)
-        file.seek(max(0, file.tell() - 4096))
-        lines = file.read().decode(errors="replace").strip().splitlines()
+    lines = tail(path).strip().splitlines()
     last = lines[-1].split(",")[0] if lines else ""
     return int(last) if last.isdigit() else 0
 

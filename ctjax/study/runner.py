@@ -190,7 +190,7 @@ def run_study(out: Path, planned: list[study.StudyRun], workers: list[Worker],
                 with lock:
                     running[run.name] = process
                 code = process.wait()
-            faulted = code != 0 and daemon is not None and mps.client_fault(_tail(log_path))
+            faulted = code != 0 and daemon is not None and mps.client_fault(study.tail(log_path, 16384))
             with lock:
                 running.pop(run.name)
                 states[run.name] = study.status(run_dir)
@@ -240,13 +240,6 @@ def run_study(out: Path, planned: list[study.StudyRun], workers: list[Worker],
     if len(done) < len(planned) and not failed:
         print(f"ctjax: continue with: python -m ctjax.reproduce table1 out={out}")
     return 1 if failed else 0
-
-
-def _tail(path: Path, size: int = 16384) -> str:
-    with path.open("rb") as file:
-        file.seek(0, 2)
-        file.seek(max(0, file.tell() - size))
-        return file.read().decode(errors="replace")
 
 
 def _record(out: Path, started_at: str, makespan_s: float, workers: list[Worker],
