@@ -1,7 +1,6 @@
 """The notebooks run top to bottom: on the committed logs (``load``) and on a tiny study run
 here (``smoke``), through nbclient."""
 
-import os
 from pathlib import Path
 
 import nbformat
