@@ -13,7 +13,8 @@ import numpy as np
 
 EVAL_COLUMNS = ["step", "member", "seed", "variant", "return_mean", "return_std"]
 TRAIN_COLUMNS = ["step", "member", "seed", "variant", "phase", "episodes", "train_return",
-                 "nonfinite", "overflow", "eval_overflow", "diverged", "updates", "critic_loss", "actor_loss", "q_mean", "alpha",
+                 "nonfinite", "overflow", "eval_overflow", "diverged", "updates", "critic_loss",
+                 "actor_loss", "q_mean", "alpha",
                  "alpha_loss", "entropy", "beta", "distance", "disc_loss", "eps_mean"]
 
 

@@ -85,7 +85,7 @@ def table1(argv: list[str]) -> int:
     per_card = (_number(own, "workers", int, 0)
                 or runner.default_workers(programs, len(gpus), runner.card_bytes()))
     daemon = mps.Daemon(out / "mps") if gpus and per_card > 1 else None
-    ordered = runner.longest_first(planned, "gpu" if gpus else "cpu")
+    ordered = runner.longest_first(planned, programs, "gpu" if gpus else "cpu")
     return runner.run_study(out, ordered, runner.workers_for(gpus, per_card), time_limit,
                             daemon=daemon)
 

@@ -9,7 +9,8 @@ and the policy delay is an inner scan of ``policy_delay`` critic steps followed 
 step. Under ``train.updates=per_episode`` (the authors' schedule) a member that ends an
 episode of L steps owes L updates and pays them before it steps its env again, while the
 other members go on: each iteration of the chunk's loop either steps a member's env or runs
-one of its updates, chosen per member, until every member has taken the chunk's env steps. Evaluation is a third program, run by the host after every learning chunk on the policy
+one of its updates, chosen per member, until every member has taken the chunk's env steps.
+Evaluation is a third program, run by the host after every learning chunk on the policy
 and the key the chunk ends with: kept apart, the programs (with the init program, a fourth)
 compile in background threads while earlier phases run (:mod:`ctjax.programs`), and the
 evaluation is compiled once for every chunk length. When no member uses continuous
@@ -216,13 +217,8 @@ def make_trainer(cfg: Program, env: Env | None = None, eval_env: Env | None = No
             (state, zeros(like), zeros(actor_like), counts))
         mean = lambda total, n: jax.tree.map(
             lambda x: jnp.where(n > 0, x / jnp.maximum(n, 1), jnp.nan), total)
-        episodes = counts["episodes"]
         summary = {**mean(sums, counts["updates"]), **mean(actor_sums, counts["actor_updates"]),
-                   "episodes": episodes,
-                   "train_return": jnp.where(episodes > 0, counts["return_sum"]
-                                             / jnp.maximum(episodes, 1), jnp.nan),
-                   "nonfinite": state.env.nonfinite, "overflow": state.env.overflow,
-                   "diverged": diverged(state), "step": state.step,
+                   **_chunk_end(counts["episodes"], counts["return_sum"], state),
                    "updates": state.updates - started}
         key, eval_key = jax.random.split(state.key)
         return state.replace(key=key, eval_key=eval_key), summary
@@ -253,15 +249,17 @@ def _episode_metrics(out: StepOutput) -> dict:
 def _summarise(metrics: dict, state: TrainState) -> dict:
     """Chunk means of the step metrics, episode counts summed, and running env counters."""
     summary = {k: jnp.mean(v) for k, v in metrics.items() if k not in ("episodes", "return_sum")}
-    episodes = metrics["episodes"].sum()
-    summary["episodes"] = episodes
-    summary["train_return"] = jnp.where(
-        episodes > 0, metrics["return_sum"].sum() / jnp.maximum(episodes, 1), jnp.nan)
-    summary["nonfinite"] = state.env.nonfinite
-    summary["overflow"] = state.env.overflow
-    summary["diverged"] = diverged(state)
-    summary["step"] = state.step
-    return summary
+    return {**summary, **_chunk_end(metrics["episodes"].sum(), metrics["return_sum"].sum(),
+                                    state)}
+
+
+def _chunk_end(episodes: jax.Array, return_sum: jax.Array, state: TrainState) -> dict:
+    """A chunk's ended episodes and their mean return, and the running counters at its end."""
+    return {"episodes": episodes,
+            "train_return": jnp.where(episodes > 0, return_sum / jnp.maximum(episodes, 1),
+                                      jnp.nan),
+            "nonfinite": state.env.nonfinite, "overflow": state.env.overflow,
+            "diverged": diverged(state), "step": state.step}
 
 
 def compile_members(fn: Callable, length: int | None = None,

@@ -43,7 +43,8 @@ def main(out: Path) -> None:
     assert toy_run([f"resume={out / 'moved'}", "devices=2"]) == 0
     errors = io.StringIO()
     with contextlib.redirect_stderr(errors):
-        report["uneven_exit"] = train(override(argv, "seeds=3", "devices=4", f"out={out / 'uneven'}"))
+        uneven = override(argv, "seeds=3", "devices=4", f"out={out / 'uneven'}")
+        report["uneven_exit"] = train(uneven)
     report["uneven_error"] = errors.getvalue()
     report["uneven_wrote"] = (out / "uneven").exists()
     (out / "report.json").write_text(json.dumps(report))

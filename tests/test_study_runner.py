@@ -54,8 +54,8 @@ class FakeDaemon:
 
 
 def _plan(*names):
-    return [study.StudyRun(name, "hopper", "sac", ("env=hopper", "steps=1000", "train.warmup=300", "seeds=2"))
-            for name in names]
+    argv = ("env=hopper", "steps=1000", "train.warmup=300", "seeds=2")
+    return [study.StudyRun(name, "hopper", "sac", argv) for name in names]
 
 
 def _fake_command(behaviours, seconds=0.3, seen=None):
@@ -117,7 +117,8 @@ def test_without_mps_it_says_so_and_runs_one_program_per_card(tmp_path, capsys):
 
 def test_the_longest_program_starts_first():
     planned = study.runs(("hopper", "gym/ant", "cheetah"), ("sac", "td3"), seeds=10)
-    ordered = [run.name for run in runner.longest_first(planned, "gpu")]
+    programs = [parse([*run.argv, "out=unused"]).program for run in planned]
+    ordered = [run.name for run in runner.longest_first(planned, programs, "gpu")]
     assert ordered[:2] == ["gym-ant-sac", "gym-ant-td3"]  # 9.4 ms a step against 2.4-2.9
     assert ordered.index("hopper-sac") < ordered.index("hopper-td3")  # 90 members against 20
 

@@ -124,20 +124,21 @@ def command(out: Path, run: study.StudyRun, state: str, time_limit: float | None
     return [sys.executable, "-m", "ctjax.train", *args]
 
 
-def longest_first(planned: list[study.StudyRun], backend: str) -> list[study.StudyRun]:
-    """``planned`` by expected learning time, longest first, each under the physics its
-    ``physics.impl`` takes on ``backend`` (``gpu`` or ``cpu``)."""
+def longest_first(planned: list[study.StudyRun], programs: list[Program],
+                  backend: str) -> list[study.StudyRun]:
+    """``planned`` (whose parsed programs are ``programs``) by expected learning time, longest
+    first, each under the physics its ``physics.impl`` takes on ``backend`` (gpu or cpu)."""
     from ctjax.tasks import physics
 
-    def cost(run: study.StudyRun) -> float:
-        program = parse([*run.argv, "out=unused"]).program
+    def cost(pair: tuple[study.StudyRun, Program]) -> float:
+        run, program = pair
         try:
             impl = physics.resolve(program.physics.impl, run.env, backend)
         except physics.PhysicsError:  # the run itself will say so
             impl = "jax"
         return study.estimated_s(run.env, impl, program.seeds * len(program.variants),
                                  program.steps)
-    return sorted(planned, key=cost, reverse=True)
+    return [run for run, _ in sorted(zip(planned, programs), key=cost, reverse=True)]
 
 
 def _now() -> str:
@@ -190,7 +191,8 @@ def run_study(out: Path, planned: list[study.StudyRun], workers: list[Worker],
                 with lock:
                     running[run.name] = process
                 code = process.wait()
-            faulted = code != 0 and daemon is not None and mps.client_fault(study.tail(log_path, 16384))
+            faulted = (code != 0 and daemon is not None
+                       and mps.client_fault(study.tail(log_path, 16384)))
             with lock:
                 running.pop(run.name)
                 states[run.name] = study.status(run_dir)

@@ -63,7 +63,7 @@ def carried(pipeline_state) -> Physics:
 
 
 def after_step(data) -> Physics:
-    """The persistent part of MJX data that ``mjx.step`` returned."""
+    """The persistent part of MJX data that ``mjx.step`` (or the kinematics) returned."""
     return Physics(qpos=data.qpos, qvel=data.qvel, act=data.act,
                    qacc_warmstart=data.qacc_warmstart, time=data.time,
                    x=Transform(pos=data.xpos[1:], rot=data.xquat[1:]))
@@ -119,12 +119,8 @@ def kinematic_init(sys) -> Callable:
     def init(q: jax.Array, qd: jax.Array, act: jax.Array | None = None,
              ctrl: jax.Array | None = None):
         data = mjx.make_data(sys)
-        data = mjx.kinematics(sys, data.replace(qpos=q, qvel=qd))
-        x = Transform(pos=data.xpos[1:], rot=data.xquat[1:])
-        physics = Physics(qpos=data.qpos, qvel=data.qvel,
-                          act=data.act if act is None else act,
-                          qacc_warmstart=data.qacc_warmstart, time=data.time, x=x)
-        state = pipeline_state(sys, physics)
+        physics = after_step(mjx.kinematics(sys, data.replace(qpos=q, qvel=qd)))
+        state = pipeline_state(sys, physics if act is None else physics.replace(act=act))
         return state if ctrl is None else state.replace(ctrl=ctrl)
     return init
 
