@@ -34,6 +34,10 @@ VARIANTS = {
     "sac": ("sac", "sac_ct", *(label for labels in ABLATIONS.values() for label in labels)),
     "td3": ("td3", "td3_ct"),
 }
+# On Gymnasium's tasks a step takes 1.2-3.5x as long as on Brax's (STEP_MS), so that each
+# program fits one 30-minute GPU window the SAC run holds the pairs-and-ratio ablation alone.
+GYM_VARIANTS = {"sac": ("sac", "sac_ct", *ABLATIONS["pairs and ratio (Fig. 5)"]),
+                "td3": VARIANTS["td3"]}
 NAMES = {"td3": "TD3", "td3_ct": "TD3+c.t.", "sac": "SAC", "sac_ct": "SAC+c.t."}
 # The variants whose beta is tuned by Eqs. 4-5, whose beta and distance the report follows.
 TUNED = ("sac_ct", "sac_ct[ct.tolerance=0.05]", "sac_ct[ct.tolerance=0.15]",
@@ -90,7 +94,8 @@ def runs(envs=ENVS, learners=LEARNERS, seeds: int = 10, extra: tuple[str, ...] =
     out = []
     for learner in learners:
         for env in envs:
-            variants = ",".join(label.replace(" ", ",") for label in VARIANTS[learner])
+            labels = (GYM_VARIANTS if env in GYM_ENVS else VARIANTS)[learner]
+            variants = ",".join(label.replace(" ", ",") for label in labels)
             given = {arg.partition("=")[0] for arg in extra}
             base = [arg for arg in (f"env={env}", f"variants=[{variants}]", f"seeds={seeds}",
                                     *PROTOCOL) if arg.partition("=")[0] not in given]
