@@ -163,6 +163,19 @@ def test_a_gymnasium_family_run_gets_its_own_table_and_curves_beside_the_brax_on
     assert (written / "curves-gym-sac.png").is_file() and (written / "curves-sac.png").is_file()
 
 
+def test_a_family_section_lists_its_own_runs_and_only_the_ablations_they_hold(tmp_path):
+    study_dir = tmp_path / "study"
+    shutil.copytree(RESULTS / "hopper-sac", study_dir / "hopper-sac")
+    shutil.copytree(RESULTS / "gym-cheetah-sac", study_dir / "gym-cheetah-sac")
+    written = reproduce.build_report(study_dir, tmp_path / "report")
+    brax, gym = (written / "table1.md").read_text().split("## Gymnasium's v4 tasks on MJX\n")
+    ablation_rows = [line for line in gym.splitlines() if line.startswith("| cheetah | sac")]
+    assert [row.split(" | ")[1] for row in ablation_rows] == list(study.GYM_VARIANTS["sac"])
+    assert "| gym-cheetah-sac | sac_ct |" in gym and "gym-cheetah-sac" not in brax.split(
+        "### beta and the distance")[1]
+    assert (written / "ablations-gym.png").is_file() and (written / "beta-gym.png").is_file()
+
+
 def test_the_difference_of_two_effects_matches_a_numpy_percentile_bootstrap():
     rng = np.random.default_rng(2)
     a, b, c, d = (rng.normal(mean, 2.0, 10) for mean in (12.0, 8.0, 9.0, 8.0))

@@ -16,7 +16,7 @@ from scipy import stats  # noqa: E402
 
 from ctjax.logs import RunLogs  # noqa: E402
 from ctjax.study import plan as study  # noqa: E402
-from ctjax.study.report import SEED  # noqa: E402
+from ctjax.study.report import SEED, in_family  # noqa: E402
 
 CURVE_RESAMPLES = 2000
 ABLATION_COLORS = ("tab:orange", "tab:green", "tab:red")
@@ -61,17 +61,21 @@ def learning_curves(runs: dict[str, RunLogs], learner: str, path: Path,
     _save(fig, path)
 
 
-def ablation_curves(runs: dict[str, RunLogs], path: Path) -> None:
-    """Rows: envs with a SAC run; columns: the ablation figures, each beside SAC and
-    SAC+c.t. (m = 0.1)."""
-    envs = [env for env in study.ENVS if f"{env}-sac" in runs] or ["none"]
-    fig, axes = plt.subplots(len(envs), len(study.ABLATIONS), squeeze=False,
-                             figsize=(4.5 * len(study.ABLATIONS), 3.2 * len(envs)))
+def ablation_curves(runs: dict[str, RunLogs], path: Path, family: str = "") -> None:
+    """Rows: the envs of the task family ``family`` with a SAC run; columns: the ablation
+    figures whose variants one of those runs holds, each beside SAC and SAC+c.t. (m = 0.1)."""
+    envs = [env for env in study.ENVS if f"{family}{env}-sac" in runs] or ["none"]
+    held = {v for env in envs if f"{family}{env}-sac" in runs
+            for v in runs[f"{family}{env}-sac"].evals}
+    figures = {title: variants for title, variants in study.ABLATIONS.items()
+               if held.intersection(variants)} or study.ABLATIONS
+    fig, axes = plt.subplots(len(envs), len(figures), squeeze=False,
+                             figsize=(4.5 * len(figures), 3.2 * len(envs)))
     for row, env in zip(axes, envs):
-        logs = runs.get(f"{env}-sac")
-        for ax, (title, variants) in zip(row, study.ABLATIONS.items()):
-            ax.set_title(f"{env}: {title}")
-            if logs is None:
+        logs = runs.get(f"{family}{env}-sac")
+        for ax, (title, variants) in zip(row, figures.items()):
+            ax.set_title(f"{family.replace('-', '/')}{env}: {title}")
+            if logs is None or not set(variants) <= set(logs.evals):
                 ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes)
                 continue
             curve(ax, logs, "sac", "SAC", color="black")
@@ -84,10 +88,10 @@ def ablation_curves(runs: dict[str, RunLogs], path: Path) -> None:
     _save(fig, path)
 
 
-def temperature_curves(runs: dict[str, RunLogs], path: Path) -> None:
-    """Beta (top) and the mean distance (bottom) over training per run and tuned variant, the
-    mean over seeds."""
-    names = list(runs) or ["none"]
+def temperature_curves(runs: dict[str, RunLogs], path: Path, family: str = "") -> None:
+    """Beta (top) and the mean distance (bottom) over training per run of the task family
+    ``family`` and tuned variant, the mean over seeds."""
+    names = list(in_family(runs, family)) or ["none"]
     fig, axes = plt.subplots(2, len(names), squeeze=False, figsize=(4.5 * len(names), 6))
     for column, name in enumerate(names):
         logs = runs.get(name)
@@ -114,13 +118,14 @@ def temperature_curves(runs: dict[str, RunLogs], path: Path) -> None:
 
 
 def draw_all(runs: dict[str, RunLogs], to: Path) -> None:
-    """Every figure; the curves of a task family other than the first only once it has runs
-    (``curves-gym-sac.png``)."""
+    """Every figure; those of a task family other than the first only once it has runs
+    (``curves-gym-sac.png``, ``ablations-gym.png``, ``beta-gym.png``)."""
     for family in study.families(runs):
         for learner in study.LEARNERS:
             learning_curves(runs, learner, to / f"curves-{family}{learner}.png", family)
-    ablation_curves(runs, to / "ablations.png")
-    temperature_curves(runs, to / "beta.png")
+        suffix = f"-{family.rstrip('-')}" if family else ""
+        ablation_curves(runs, to / f"ablations{suffix}.png", family)
+        temperature_curves(runs, to / f"beta{suffix}.png", family)
 
 
 def _save(fig, path: Path) -> None:

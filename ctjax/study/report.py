@@ -218,8 +218,17 @@ def during_learning(runs: dict[str, RunLogs], family: str = "") -> str:
     return "\n".join(out + ["", note]) + "\n"
 
 
+def in_family(runs: dict[str, RunLogs], family: str) -> dict[str, RunLogs]:
+    """The runs of the task family whose run names start with ``family`` ("" is Brax's:
+    the names with no other family's prefix)."""
+    others = [prefix for prefix in study.FAMILIES if prefix and prefix != family]
+    return {name: logs for name, logs in runs.items() if name.startswith(family)
+            and not any(name.startswith(prefix) for prefix in others)}
+
+
 def ablations(runs: dict[str, RunLogs], family: str = "") -> str:
-    """Each SAC variant's score and its difference from SAC+c.t. (m = 0.1), per env."""
+    """Each SAC variant that ran: its score and its difference from SAC+c.t. (m = 0.1), per
+    env."""
     out = ["### Ablations (SAC): mean ± std over seeds; difference from SAC+c.t. [95% CI]", "",
            "| env | variant | score | IQM [95% CI] | minus SAC+c.t. [95% CI] | P(variant > "
            "SAC+c.t.) |", "|---|---|---|---|---|---|"]
@@ -228,7 +237,7 @@ def ablations(runs: dict[str, RunLogs], family: str = "") -> str:
         if logs is None:
             out.append(f"| {env} | not run | | | | |")
             continue
-        for variant in study.VARIANTS["sac"]:
+        for variant in (v for v in study.VARIANTS["sac"] if v in logs.evals):
             x = logs.scores(variant)
             row = f"| {env} | {variant} | {_cell(x)} | {_iqm_cell(x)} |"
             if variant == "sac_ct":
@@ -239,13 +248,14 @@ def ablations(runs: dict[str, RunLogs], family: str = "") -> str:
     return "\n".join(out) + "\n"
 
 
-def temperature(runs: dict[str, RunLogs]) -> str:
-    """Per env and tuned variant: the lowest beta any seed had, beta and the distance at the
-    end, and whether beta stayed at 1 throughout (the chunk means of ``train.csv``)."""
+def temperature(runs: dict[str, RunLogs], family: str = "") -> str:
+    """Per run of the task family ``family`` and tuned variant: the lowest beta any seed had,
+    beta and the distance at the end, and whether beta stayed at 1 throughout (the chunk means
+    of ``train.csv``)."""
     out = ["### beta and the distance (chunk means over training, all seeds)", "",
            "| run | variant | lowest beta | beta at the end (mean) | distance at the end "
            "(mean) | largest distance | beta at 1 throughout |", "|---|---|---|---|---|---|---|"]
-    for name, logs in runs.items():
+    for name, logs in in_family(runs, family).items():
         for variant in TUNED:
             if variant not in logs.train:
                 continue
@@ -301,5 +311,5 @@ def markdown(runs: dict[str, RunLogs]) -> str:
     for family in study.families(runs)[1:]:
         parts += [f"## {study.FAMILIES[family]}\n", table1(runs, family),
                   during_learning(runs, family), ablations(runs, family),
-                  family_comparison(runs, family)]
+                  temperature(runs, family), family_comparison(runs, family)]
     return "\n".join(parts)
