@@ -4,13 +4,16 @@
     python -m ctjax.reproduce table1 out=runs/paper envs=hopper,ant learners=sac time_limit=540
     python -m ctjax.reproduce table1 out=runs/gym envs=gym/hopper,gym/ant learners=sac
     python -m ctjax.reproduce table1 out=runs/paper workers=8          # 8 programs per GPU
+    python -m ctjax.reproduce table1 out=runs/paper envs=hopper,ant learners=sac protocol=authors
     python -m ctjax.reproduce report runs/paper                        # no GPU needed
 
 ``table1`` writes ``manifest.json`` in ``out`` and runs the study's runs
 (:mod:`ctjax.study.runner`), ``workers`` per GPU at once under CUDA MPS (default: as many as
 the card's memory holds, up to 8; ``workers=1``: one at a time). ``gpus=N`` uses the first N
 GPUs. Other ``key=value`` arguments are passed to every run (e.g. ``steps=2000`` for a smoke
-test). ``time_limit=S`` checkpoints every run still going after S seconds and starts no new
+test). ``protocol=authors`` runs SAC and SAC+c.t. (TD3 and TD3+c.t.) under the authors' code's
+protocol (no random warm-up, updates in bursts at episode ends, 3 hidden layers), as runs named
+``authors-<env>-<learner>`` that the report compares with ctjax's. ``time_limit=S`` checkpoints every run still going after S seconds and starts no new
 one, so that a lease of a few minutes can carry the study forward; call again to continue.
 
 ``report DIR [to=DIR]`` writes the tables of :mod:`ctjax.study.report` and the figures of
@@ -26,7 +29,7 @@ from ctjax.config import ConfigError, parse
 from ctjax.study import plan as study
 from ctjax.study import mps, runner
 
-OWN_KEYS = ("out", "seeds", "envs", "learners", "time_limit", "gpus", "workers")
+OWN_KEYS = ("out", "seeds", "envs", "learners", "time_limit", "gpus", "workers", "protocol")
 
 
 def _split(argv: list[str]) -> tuple[dict, tuple[str, ...]]:
@@ -75,7 +78,11 @@ def table1(argv: list[str]) -> int:
     learners = _names(own, "learners", study.LEARNERS)
     seeds = _number(own, "seeds", int, 10)
     time_limit = _number(own, "time_limit", float, None)
-    planned = study.runs(envs, learners, seeds, extra)
+    protocol = _names(own, "protocol", ("ctjax",), ("ctjax", "authors"))
+    if len(protocol) > 1:
+        raise ConfigError(f"protocol={own['protocol']!r} is not allowed; allowed: ctjax, authors")
+    prefix = "authors-" if protocol == ("authors",) else ""
+    planned = study.runs(envs, learners, seeds, extra, prefix)
     programs = [parse([*run.argv, "out=unused"]).program for run in planned]  # all checked
     try:
         study.write_manifest(out, "table1", planned)

@@ -56,6 +56,7 @@ def test_a_study_directory_refuses_another_study(tmp_path):
     (["table1", "out=x", "envs=hopper,pong"], "envs='hopper,pong' is not allowed"),
     (["table1", "out=x", "seeds=0"], "seeds='0' is not allowed"),
     (["table1", "out=x", "steps=many"], "steps='many'"),
+    (["table1", "out=x", "protocol=theirs"], "protocol='theirs' is not allowed"),
     (["tables"], "usage: python -m ctjax.reproduce"),
     (["report", "missing"], "'missing' is not a directory"),
     (["report", "."], "no finished run under '.'"),
@@ -204,6 +205,36 @@ def test_the_family_comparison_sets_each_familys_effect_beside_the_other(tmp_pat
     change = report.difference_of_effects_ci(a + 500, b, a, b)
     assert row.startswith("| hopper | SAC | -100 [-753, +552] | +400 [")
     assert f"| +500 [{change[0]:+.0f}, {change[1]:+.0f}] |" in row
+
+
+def test_the_authors_protocol_runs_hold_the_learner_and_its_ct_variant_under_the_preset():
+    planned = study.runs(("hopper", "gym/ant"), ("sac", "td3"), seeds=3, protocol="authors-")
+    assert [r.name for r in planned] == ["authors-hopper-sac", "authors-gym-ant-sac",
+                                         "authors-hopper-td3", "authors-gym-ant-td3"]
+    program = config.parse([*planned[1].argv, "out=unused"]).program
+    assert program.env == "gym/ant" and program.variants == ("sac", "sac_ct")
+    assert (program.train.warmup, program.train.updates, program.train.hidden_layers) == (
+        0, "per_episode", 3)
+    assert [study.prefix(r.name) for r in planned] == ["authors-", "authors-gym-"] * 2
+
+
+def test_the_protocol_factor_sets_the_authors_effect_beside_ctjax_s(tmp_path):
+    """The committed hopper SAC run under both protocols, and the Gymnasium cheetah run under
+    ctjax's alone: the authors' section covers Brax's family only, and the change of two
+    identical effects is 0."""
+    for source, name in (("hopper-sac", "hopper-sac"), ("hopper-sac", "authors-hopper-sac"),
+                         ("gym-cheetah-sac", "gym-cheetah-sac")):
+        shutil.copytree(RESULTS / source, tmp_path / "study" / name)
+    written = reproduce.build_report(tmp_path / "study", tmp_path / "report")
+    text = (written / "table1.md").read_text()
+    assert "## Brax's MJX ports, under the authors' protocol\n" in text
+    assert "Gymnasium's v4 tasks on MJX, under" not in text
+    factor = text.split("### The c.t. effect under ctjax's protocol and under the authors'")[1]
+    rows = [line for line in factor.splitlines() if line.startswith("| hopper")]
+    assert len(rows) == 1 and rows[0].startswith(
+        "| hopper | SAC | -100 [-753, +552] | -100 [-753, +552] | +0 [")
+    assert (written / "curves-authors-sac.png").is_file()
+    assert (written / "beta-authors.png").is_file()
 
 
 def test_the_study_command_s_help_prints_its_usage(capsys):

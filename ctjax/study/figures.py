@@ -16,7 +16,7 @@ from scipy import stats  # noqa: E402
 
 from ctjax.logs import RunLogs  # noqa: E402
 from ctjax.study import plan as study  # noqa: E402
-from ctjax.study.report import SEED, in_family  # noqa: E402
+from ctjax.study.report import SEED, with_prefix  # noqa: E402
 
 CURVE_RESAMPLES = 2000
 ABLATION_COLORS = ("tab:orange", "tab:green", "tab:red")
@@ -49,7 +49,7 @@ def learning_curves(runs: dict[str, RunLogs], learner: str, path: Path,
     fig, axes = plt.subplots(1, len(study.ENVS), figsize=(4 * len(study.ENVS), 3.2))
     for ax, env in zip(axes, study.ENVS):
         logs = runs.get(f"{family}{env}-{learner}")
-        ax.set_title(f"{family.replace('-', '/')}{env}")
+        ax.set_title(study.title(family, env))
         ax.set_xlabel("env steps (thousands)")
         if logs is None:
             ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes)
@@ -74,7 +74,7 @@ def ablation_curves(runs: dict[str, RunLogs], path: Path, family: str = "") -> N
     for row, env in zip(axes, envs):
         logs = runs.get(f"{family}{env}-sac")
         for ax, (title, variants) in zip(row, figures.items()):
-            ax.set_title(f"{family.replace('-', '/')}{env}: {title}")
+            ax.set_title(f"{study.title(family, env)}: {title}")
             if logs is None or not set(variants) <= set(logs.evals):
                 ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes)
                 continue
@@ -91,7 +91,7 @@ def ablation_curves(runs: dict[str, RunLogs], path: Path, family: str = "") -> N
 def temperature_curves(runs: dict[str, RunLogs], path: Path, family: str = "") -> None:
     """Beta (top) and the mean distance (bottom) over training per run of the task family
     ``family`` and tuned variant, the mean over seeds."""
-    names = list(in_family(runs, family)) or ["none"]
+    names = list(with_prefix(runs, family)) or ["none"]
     fig, axes = plt.subplots(2, len(names), squeeze=False, figsize=(4.5 * len(names), 6))
     for column, name in enumerate(names):
         logs = runs.get(name)
@@ -118,14 +118,22 @@ def temperature_curves(runs: dict[str, RunLogs], path: Path, family: str = "") -
 
 
 def draw_all(runs: dict[str, RunLogs], to: Path) -> None:
-    """Every figure; those of a task family other than the first only once it has runs
-    (``curves-gym-sac.png``, ``ablations-gym.png``, ``beta-gym.png``)."""
+    """Every figure; those of a task family other than the first, or of another protocol, only
+    once it has runs (``curves-gym-sac.png``, ``ablations-gym.png``, ``beta-gym.png``,
+    ``curves-authors-sac.png``, ``beta-authors.png``)."""
     for family in study.families(runs):
         for learner in study.LEARNERS:
             learning_curves(runs, learner, to / f"curves-{family}{learner}.png", family)
         suffix = f"-{family.rstrip('-')}" if family else ""
         ablation_curves(runs, to / f"ablations{suffix}.png", family)
         temperature_curves(runs, to / f"beta{suffix}.png", family)
+    for protocol in list(study.PROTOCOLS)[1:]:
+        for family in study.families(runs, protocol):
+            for learner in study.LEARNERS:
+                learning_curves(runs, learner, to / f"curves-{protocol}{family}{learner}.png",
+                                protocol + family)
+            temperature_curves(runs, to / f"beta-{(protocol + family).rstrip('-')}.png",
+                               protocol + family)
 
 
 def _save(fig, path: Path) -> None:

@@ -20,6 +20,9 @@ GYM_ENVS = tuple(f"gym/{env}" for env in ENVS)  # Gymnasium's v4 tasks on MJX
 # Each task family's title and the prefix of its runs' names (gym/hopper's SAC run:
 # gym-hopper-sac).
 FAMILIES = {"": "Brax's MJX ports", "gym-": "Gymnasium's v4 tasks on MJX"}
+# Each protocol's title and the prefix of its runs' names, before the family's
+# (authors-gym-hopper-sac). The authors' is the ``protocol=authors`` preset of ctjax.config.
+PROTOCOLS = {"": "ctjax's protocol", "authors-": "the authors' protocol"}
 LEARNERS = ("sac", "td3")
 BASE = {"sac": "sac", "td3": "td3"}
 # The main c.t. variant of each learner; the paper's Table I row "+c.t." (tolerance m = 0.1).
@@ -38,6 +41,8 @@ VARIANTS = {
 # program fits one 30-minute GPU window the SAC run holds the pairs-and-ratio ablation alone.
 GYM_VARIANTS = {"sac": ("sac", "sac_ct", *ABLATIONS["pairs and ratio (Fig. 5)"]),
                 "td3": VARIANTS["td3"]}
+# Under the authors' protocol a run holds its learner and the learner's c.t. variant alone.
+PROTOCOL_VARIANTS = {"sac": ("sac", "sac_ct"), "td3": VARIANTS["td3"]}
 NAMES = {"td3": "TD3", "td3_ct": "TD3+c.t.", "sac": "SAC", "sac_ct": "SAC+c.t."}
 # The variants whose beta is tuned by Eqs. 4-5, whose beta and distance the report follows.
 TUNED = ("sac_ct", "sac_ct[ct.tolerance=0.05]", "sac_ct[ct.tolerance=0.15]",
@@ -88,28 +93,51 @@ def program_bytes(env: str, members: int, capacity: int) -> int:
     return int(1.25 * buffers) + (1 << 29)
 
 
-def runs(envs=ENVS, learners=LEARNERS, seeds: int = 10, extra: tuple[str, ...] = ()):
+def runs(envs=ENVS, learners=LEARNERS, seeds: int = 10, extra: tuple[str, ...] = (),
+         protocol: str = ""):
     """The study's runs, every env's SAC run, then the TD3 runs (the runner starts the
-    longest first). ``extra`` overrides come last (e.g. a shorter ``steps=`` for a smoke test)."""
+    longest first), under ``protocol`` (a :data:`PROTOCOLS` prefix). ``extra`` overrides come
+    last (e.g. a shorter ``steps=`` for a smoke test)."""
     out = []
     for learner in learners:
         for env in envs:
-            labels = (GYM_VARIANTS if env in GYM_ENVS else VARIANTS)[learner]
+            if protocol:
+                labels = PROTOCOL_VARIANTS[learner]
+            else:
+                labels = (GYM_VARIANTS if env in GYM_ENVS else VARIANTS)[learner]
             variants = ",".join(label.replace(" ", ",") for label in labels)
             given = {arg.partition("=")[0] for arg in extra}
-            base = [arg for arg in (f"env={env}", f"variants=[{variants}]", f"seeds={seeds}",
-                                    *PROTOCOL) if arg.partition("=")[0] not in given]
-            argv = (*base, *extra)
-            out.append(StudyRun(f"{env_file_name(env)}-{learner}", env, learner, argv))
+            preset = (f"protocol={protocol.rstrip('-')}",) if protocol else ()
+            base = [arg for arg in (*preset, f"env={env}", f"variants=[{variants}]",
+                                    f"seeds={seeds}", *PROTOCOL)
+                    if arg.partition("=")[0] not in given]
+            name = f"{protocol}{env_file_name(env)}-{learner}"
+            out.append(StudyRun(name, env, learner, (*base, *extra)))
     return out
 
 
-def families(names) -> list[str]:
-    """The task families a report covers, by run-name prefix (:data:`FAMILIES`): the first
-    always, each other once one of the run ``names`` has its prefix."""
-    first, *others = FAMILIES
-    return [first] + [family for family in others if any(name.startswith(family)
-                                                         for name in names)]
+def prefix(name: str) -> str:
+    """The protocol and family prefix of a run's name: ``authors-gym-`` for
+    ``authors-gym-hopper-sac``, ``""`` for ``hopper-sac``."""
+    body = name.rsplit("-", 1)[0]
+    return body[: len(body) - len(body.rsplit("-", 1)[-1])]
+
+
+def title(prefix: str, env: str) -> str:
+    """How a figure names ``env`` of the runs with name prefix ``prefix``: ``gym/hopper``, and
+    another protocol than ctjax's after it in brackets."""
+    protocol = next((p for p in PROTOCOLS if p and prefix.startswith(p)), "")
+    family = prefix.removeprefix(protocol).replace("-", "/")
+    return f"{family}{env}" + (f" ({PROTOCOLS[protocol]})" if protocol else "")
+
+
+def families(names, protocol: str = "") -> list[str]:
+    """The task families a report covers under ``protocol``, by run-name prefix
+    (:data:`FAMILIES`): under ctjax's protocol the first always and each other once one of
+    the run ``names`` has its prefix; under another, those the ``names`` have."""
+    held = {prefix(name) for name in names}
+    return [family for i, family in enumerate(FAMILIES)
+            if protocol + family in held or (i == 0 and not protocol)]
 
 
 def status(run_dir: Path) -> str:

@@ -43,10 +43,11 @@ PAPER = {
 
 def load_study(directory: Path) -> dict[str, RunLogs]:
     """Every finished run of the study under ``directory``, by name (``hopper-sac``,
-    ``gym-hopper-sac``)."""
+    ``gym-hopper-sac``, ``authors-hopper-sac``)."""
     found = {}
-    for prefix, env, learner in itertools.product(study.FAMILIES, study.ENVS, study.LEARNERS):
-        run_dir = directory / f"{prefix}{env}-{learner}"
+    for protocol, family, env, learner in itertools.product(study.PROTOCOLS, study.FAMILIES,
+                                                            study.ENVS, study.LEARNERS):
+        run_dir = directory / f"{protocol}{family}{env}-{learner}"
         if (run_dir / "eval.csv").is_file() and (run_dir / "config.json").is_file():
             logs = load_run(run_dir)
             if logs.finished:
@@ -218,12 +219,10 @@ def during_learning(runs: dict[str, RunLogs], family: str = "") -> str:
     return "\n".join(out + ["", note]) + "\n"
 
 
-def in_family(runs: dict[str, RunLogs], family: str) -> dict[str, RunLogs]:
-    """The runs of the task family whose run names start with ``family`` ("" is Brax's:
-    the names with no other family's prefix)."""
-    others = [prefix for prefix in study.FAMILIES if prefix and prefix != family]
-    return {name: logs for name, logs in runs.items() if name.startswith(family)
-            and not any(name.startswith(prefix) for prefix in others)}
+def with_prefix(runs: dict[str, RunLogs], prefix: str) -> dict[str, RunLogs]:
+    """The runs whose names have the protocol and family prefix ``prefix`` ("": Brax's
+    family under ctjax's protocol; :func:`ctjax.study.plan.prefix`)."""
+    return {name: logs for name, logs in runs.items() if study.prefix(name) == prefix}
 
 
 def ablations(runs: dict[str, RunLogs], family: str = "") -> str:
@@ -255,7 +254,7 @@ def temperature(runs: dict[str, RunLogs], family: str = "") -> str:
     out = ["### beta and the distance (chunk means over training, all seeds)", "",
            "| run | variant | lowest beta | beta at the end (mean) | distance at the end "
            "(mean) | largest distance | beta at 1 throughout |", "|---|---|---|---|---|---|---|"]
-    for name, logs in in_family(runs, family).items():
+    for name, logs in with_prefix(runs, family).items():
         for variant in TUNED:
             if variant not in logs.train:
                 continue
@@ -274,32 +273,59 @@ def largest_distance(logs: RunLogs, variant: str) -> float:
     return max(float(np.max(v)) for v in logs.train[variant]["distance"].values())
 
 
-def family_comparison(runs: dict[str, RunLogs], family: str) -> str:
-    """Per env and learner run in both the first task family and ``family``: the c.t. effect
-    in each, and the difference of the two effects with its 95% CI (does the task family
-    change what c.t. does?), with the largest distance of Eq. 3 in each."""
-    first, title = study.families(runs)[0], study.FAMILIES[family]
-    out = [f"### The c.t. effect on {study.FAMILIES[first]} and on {title}", "",
-           "| env | learner | effect, first [95% CI] | effect, second [95% CI] | second minus "
-           "first [95% CI] | largest distance, first | largest distance, second |",
-           "|---|---|---|---|---|---|---|"]
-    for learner in ("sac", "td3"):
-        treated, base = study.MAIN[learner], study.BASE[learner]
-        for env in study.ENVS:
-            one, two = runs.get(f"{first}{env}-{learner}"), runs.get(f"{family}{env}-{learner}")
-            if one is None or two is None:
-                continue
-            a, b, c, d = (logs.scores(v) for logs in (two, one) for v in (treated, base))
-            first_effect = _difference_cell(c.mean() - d.mean(), *mean_difference_ci(c, d))
-            second_effect = _difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b))
-            change = _difference_cell((a.mean() - b.mean()) - (c.mean() - d.mean()),
-                                      *difference_of_effects_ci(a, b, c, d))
-            out.append(f"| {env} | {NAMES[learner]} | {first_effect} | {second_effect} | "
-                       f"{change} | {largest_distance(one, treated):.4f} | "
-                       f"{largest_distance(two, treated):.4f} |")
-    note = (f"First: {study.FAMILIES[first]}; second: {title}. The change's CI resamples the "
-            "four groups of seeds apart; m = 0.1 is the distance c.t. tunes beta toward.")
+def effect_changes(runs: dict[str, RunLogs], pairs: list[tuple[str, str, str]], title: str,
+                   columns: tuple[str, str], note: str) -> str:
+    """Per env and learner of each ``(first, second, shown)`` pair of name prefixes (and the
+    task family ``shown`` before the env's name) with both runs:
+    the c.t. effect in each, and the difference of the two effects with its 95% CI, with the
+    largest distance of Eq. 3 in each; ``columns`` names the first and the second."""
+    one_title, two_title = columns
+    out = [f"### {title}", "",
+           f"| env | learner | effect, {one_title} [95% CI] | effect, {two_title} [95% CI] | "
+           f"{two_title} minus {one_title} [95% CI] | largest distance, {one_title} | "
+           f"largest distance, {two_title} |", "|---|---|---|---|---|---|---|"]
+    for first, second, shown in pairs:
+        for learner in ("sac", "td3"):
+            treated, base = study.MAIN[learner], study.BASE[learner]
+            for env in study.ENVS:
+                one, two = runs.get(f"{first}{env}-{learner}"), runs.get(f"{second}{env}-{learner}")
+                if one is None or two is None:
+                    continue
+                a, b, c, d = (logs.scores(v) for logs in (two, one) for v in (treated, base))
+                first_effect = _difference_cell(c.mean() - d.mean(), *mean_difference_ci(c, d))
+                second_effect = _difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b))
+                change = _difference_cell((a.mean() - b.mean()) - (c.mean() - d.mean()),
+                                          *difference_of_effects_ci(a, b, c, d))
+                out.append(f"| {shown.replace('-', '/')}{env} | {NAMES[learner]} | {first_effect} | "
+                           f"{second_effect} | {change} | {largest_distance(one, treated):.4f} | "
+                           f"{largest_distance(two, treated):.4f} |")
     return "\n".join(out + ["", note]) + "\n"
+
+
+def family_comparison(runs: dict[str, RunLogs], family: str) -> str:
+    """The c.t. effect on the first task family and on ``family``, per env and learner run on
+    both, and the change between them: does the task family change what c.t. does?"""
+    first = study.families(runs)[0]
+    note = (f"First: {study.FAMILIES[first]}; second: {study.FAMILIES[family]}. The change's "
+            "CI resamples the four groups of seeds apart; m = 0.1 is the distance c.t. tunes "
+            "beta toward.")
+    return effect_changes(runs, [(first, family, "")], f"The c.t. effect on "
+                          f"{study.FAMILIES[first]} and on {study.FAMILIES[family]}",
+                          ("first", "second"), note)
+
+
+def protocol_factor(runs: dict[str, RunLogs], protocol: str) -> str:
+    """The c.t. effect under ctjax's protocol and under ``protocol``, per task family, env and
+    learner run under both, and the change between them: does the protocol change what c.t.
+    does?"""
+    families = study.families(runs, protocol)
+    note = ("Under ctjax's protocol: 5,000 random steps, then one update per env step, 2 hidden "
+            f"layers; under {study.PROTOCOLS[protocol]}: `protocol={protocol.rstrip('-')}` "
+            "(ctjax.config). The change's CI resamples the four groups of seeds apart.")
+    return effect_changes(runs, [(family, protocol + family, family) for family in families],
+                          f"The c.t. effect under ctjax's protocol and under "
+                          f"{study.PROTOCOLS[protocol]}", ("ctjax", protocol.rstrip("-")),
+                          note)
 
 
 def markdown(runs: dict[str, RunLogs]) -> str:
@@ -312,4 +338,11 @@ def markdown(runs: dict[str, RunLogs]) -> str:
         parts += [f"## {study.FAMILIES[family]}\n", table1(runs, family),
                   during_learning(runs, family), ablations(runs, family),
                   temperature(runs, family), family_comparison(runs, family)]
+    for protocol in list(study.PROTOCOLS)[1:]:
+        for family in study.families(runs, protocol):
+            parts += [f"## {study.FAMILIES[family]}, under {study.PROTOCOLS[protocol]}\n",
+                      table1(runs, protocol + family), during_learning(runs, protocol + family),
+                      temperature(runs, protocol + family)]
+        if study.families(runs, protocol):
+            parts.append(protocol_factor(runs, protocol))
     return "\n".join(parts)
