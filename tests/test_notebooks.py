@@ -22,7 +22,9 @@ def test_notebook_runs_and_shows_the_table_and_figures(name, mode, monkeypatch):
     shown = [o for o in outputs if o.output_type == "display_data"]
     assert any("image/png" in o.data for o in shown)
     tables = [o.data["text/markdown"] for o in shown if "text/markdown" in o.data]
-    assert tables and all("hopper" in table for table in tables)
+    assert tables and any("| hopper |" in table for table in tables)
+    if mode == "load":  # the committed study has runs of both task families
+        assert any("### Gymnasium's v4 tasks on MJX" in table for table in tables)
     if mode == "smoke":
         assert any("hopper-" in o.get("data", {}).get("text/plain", "") for o in outputs)
 
