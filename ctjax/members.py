@@ -1,6 +1,6 @@
 """Members: the seeds x variants that one compiled program trains side by side.
 
-The variants are the config's (``Config.variants``, from ``sweep.*`` or ``variants=``); each
+The variants are the config's (``Program.variants``, from ``sweep.*`` or ``variants=``); each
 variant gets ``seeds`` members with seeds ``seed, seed + 1, ...``. Everything that differs
 between members is an array leaf of :class:`MemberParams` and is vmapped.
 """
@@ -13,7 +13,7 @@ import jax
 import numpy as np
 from flax import struct
 
-from ctjax.config import ALGOS, CTConfig, Program, parse_variant, variant_ct
+from ctjax.settings import CTConfig, Program
 from ctjax.transitions import MixingParams
 
 
@@ -28,28 +28,23 @@ class Member:
     index: int
     seed: int
     variant: str
-    algo: str
+    mixes: bool  # trains with continuous transitions
     ct: CTConfig
-
-
-def variants(cfg: Program) -> list[tuple[str, str, CTConfig]]:
-    """``(label, algo, ct settings)`` per variant, e.g. ``sac_ct[ct.tolerance=0.05]``."""
-    return [(label, parse_variant(label)[0], variant_ct(cfg, label)) for label in cfg.variants]
 
 
 def uses_mixing(cfg: Program) -> bool:
     """Whether any member of ``cfg`` trains with continuous transitions."""
-    return any(ALGOS[algo][1] for _, algo, _ in variants(cfg))
+    return any(variant.mixes for variant in cfg.variants)
 
 
 def expand(cfg: Program, seed: int = 0) -> list[Member]:
     """Every member: for each variant in order, ``cfg.seeds`` members with seeds ``seed``,
     ``seed + 1``, ..."""
     members = []
-    for label, algo, ct in variants(cfg):
+    for variant in cfg.variants:
         for offset in range(cfg.seeds):
-            members.append(Member(index=len(members), seed=seed + offset, variant=label,
-                                  algo=algo, ct=ct))
+            members.append(Member(index=len(members), seed=seed + offset, variant=variant.label,
+                                  mixes=variant.mixes, ct=variant.ct))
     return members
 
 
@@ -57,7 +52,7 @@ def member_params(members: list[Member]) -> MemberParams:
     """Stacks the members' settings into arrays with a leading [members] axis."""
     column = lambda f, dtype: np.asarray([f(m) for m in members], dtype)
     mixing = MixingParams(
-        enabled=column(lambda m: ALGOS[m.algo][1], bool),
+        enabled=column(lambda m: m.mixes, bool),
         tolerance=column(lambda m: m.ct.tolerance, np.float32),
         beta=column(lambda m: m.ct.beta, np.float32),
         tune_beta=column(lambda m: m.ct.tune_beta, bool),

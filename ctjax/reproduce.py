@@ -23,16 +23,35 @@ one, so that a lease of a few minutes can carry the study forward; call again to
 from __future__ import annotations
 
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 from ctjax.config import ConfigError, parse
+from ctjax.overrides import parse_settings
+from ctjax.settings import NON_NEGATIVE, POSITIVE, leaves, option
 from ctjax.study import plan as study
 from ctjax.study import mps, runner
 
-OWN_KEYS = ("out", "seeds", "envs", "learners", "time_limit", "gpus", "workers", "protocol")
+@dataclass(frozen=True)
+class StudyOptions:
+    """The study command's own keys; every other ``key=value`` goes to each run."""
+
+    out: str | None = option(None, "the study's directory (required)")
+    seeds: int = option(10, "seeds per variant", POSITIVE)
+    envs: str = option(",".join(study.ENVS), "a comma-separated subset of the envs")
+    learners: str = option(",".join(study.LEARNERS), "a comma-separated subset of sac,td3")
+    protocol: str = option("ctjax", "ctjax, or authors: the authors' code's protocol")
+    time_limit: float | None = option(None, "seconds before every run checkpoints and stops",
+                                      POSITIVE)
+    gpus: int = option(0, "the first N GPUs; 0: all", NON_NEGATIVE)
+    workers: int = option(0, "programs per GPU at once; 0: as many as its memory holds",
+                          NON_NEGATIVE)
 
 
-def _split(argv: list[str]) -> tuple[dict, tuple[str, ...]]:
+OWN_KEYS = tuple(leaf.key for leaf in leaves(StudyOptions))
+
+
+def _split(argv: list[str]) -> tuple[StudyOptions, tuple[str, ...]]:
     own, extra = {}, []
     for arg in argv:
         key, sep, value = arg.partition("=")
@@ -42,59 +61,38 @@ def _split(argv: list[str]) -> tuple[dict, tuple[str, ...]]:
             own[key] = value
         else:
             extra.append(arg)
-    return own, tuple(extra)
+    return parse_settings(StudyOptions, own, {"protocol": ("ctjax", "authors")}), tuple(extra)
 
 
-def _names(own: dict, key: str, default: tuple[str, ...],
-           allowed: tuple[str, ...] | None = None) -> tuple[str, ...]:
-    allowed = allowed or default
-    names = tuple(n for n in own.get(key, ",".join(default)).split(",") if n)
-    unknown = [n for n in names if n not in allowed]
-    if unknown or not names:
-        raise ConfigError(f"{key}={own.get(key)!r} is not allowed; allowed: a comma-separated "
+def _names(key: str, text: str, allowed: tuple[str, ...]) -> tuple[str, ...]:
+    names = tuple(n for n in text.split(",") if n)
+    if not names or any(n not in allowed for n in names):
+        raise ConfigError(f"{key}={text!r} is not allowed; allowed: a comma-separated "
                           f"subset of {','.join(allowed)}")
     return names
 
 
-def _number(own: dict, key: str, kind: type, default):
-    if key not in own:
-        return default
-    try:
-        value = kind(own[key])
-    except ValueError:
-        value = -1
-    if value < 0 or (kind is int and key == "seeds" and value == 0):
-        raise ConfigError(f"{key}={own[key]!r} is not allowed; allowed: a positive "
-                          f"{'integer' if kind is int else 'number'}")
-    return value
-
-
 def table1(argv: list[str]) -> int:
-    own, extra = _split(argv)
-    if "out" not in own:
+    options, extra = _split(argv)
+    if options.out is None:
         raise ConfigError("out= is required; e.g. out=runs/paper")
-    out = Path(own["out"])
-    envs = _names(own, "envs", study.ENVS, study.ENVS + study.GYM_ENVS)
-    learners = _names(own, "learners", study.LEARNERS)
-    seeds = _number(own, "seeds", int, 10)
-    time_limit = _number(own, "time_limit", float, None)
-    protocol = _names(own, "protocol", ("ctjax",), ("ctjax", "authors"))
-    if len(protocol) > 1:
-        raise ConfigError(f"protocol={own['protocol']!r} is not allowed; allowed: ctjax, authors")
-    prefix = "authors-" if protocol == ("authors",) else ""
-    planned = study.runs(envs, learners, seeds, extra, prefix)
+    out = Path(options.out)
+    envs = _names("envs", options.envs, study.ENVS + study.GYM_ENVS)
+    learners = _names("learners", options.learners, study.LEARNERS)
+    prefix = "authors-" if options.protocol == "authors" else ""
+    planned = study.runs(envs, learners, options.seeds, extra, prefix)
     programs = [parse([*run.argv, "out=unused"]).program for run in planned]  # all checked
     try:
         study.write_manifest(out, "table1", planned)
     except ValueError as error:
         raise ConfigError(str(error)) from None
-    gpus = runner.gpu_ids(_number(own, "gpus", int, 0))
-    per_card = (_number(own, "workers", int, 0)
+    gpus = runner.gpu_ids(options.gpus)
+    per_card = (options.workers
                 or runner.default_workers(programs, len(gpus), runner.card_bytes()))
     daemon = mps.Daemon(out / "mps") if gpus and per_card > 1 else None
     ordered = runner.longest_first(planned, programs, "gpu" if gpus else "cpu")
-    return runner.run_study(out, ordered, runner.workers_for(gpus, per_card), time_limit,
-                            daemon=daemon)
+    return runner.run_study(out, ordered, runner.workers_for(gpus, per_card),
+                            options.time_limit, daemon=daemon)
 
 
 def build_report(directory: Path, to: Path | None = None, figures: bool = True) -> Path:

@@ -36,9 +36,11 @@ import numpy as np
 
 from ctjax import checkpoint, devices, programs
 from ctjax import config as configuration
-from ctjax.config import Config, ConfigError, schedule
+from ctjax.config import Config, ConfigError
 from ctjax.logs import EVAL_COLUMNS, TRAIN_COLUMNS, Table, log_segment
 from ctjax.members import Member, expand
+from ctjax.schedule import schedule
+from ctjax.settings import Program
 from ctjax.tasks import physics
 from ctjax.tasks.interface import Env
 from ctjax.trainer import diverged, make_trainer
@@ -55,7 +57,7 @@ def check_out_dir(out: str) -> None:
 
 
 @functools.lru_cache(maxsize=4)
-def _programs(program: configuration.Program, members: int, env: Env | None = None):
+def _programs(program: Program, members: int, env: Env | None = None):
     """The trainer, the member sharding and a cache of its compiled programs for one
     ``Program`` (on ``env`` where given): runs in one process with the same program (a
     notebook's, a test's) reuse them."""

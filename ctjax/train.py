@@ -18,6 +18,8 @@ from tqdm import tqdm
 from ctjax import config as configuration
 from ctjax.config import Config
 from ctjax.errors import UserError
+from ctjax.overrides import as_override
+from ctjax.settings import SWEEPABLE
 
 EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
@@ -32,7 +34,7 @@ def usage() -> str:
     lines += [f"{key:<{width}}{default:<12}{text}" for key, default, text in rows]
     lines += ["", "sweep.KEY=[v1,v2,...]   one variant per value (Cartesian product of "
               "several), for KEY in", "                        " + ", ".join(
-                  configuration.SWEEPABLE),
+                  SWEEPABLE),
               "variants=[v1,v2,...]    the variants one by one, each algo[key=value,...], e.g. "
               "sac_ct[ct.pairs=random]",
               "protocol=authors        the authors' code's schedule (keys given beside it win):",
@@ -69,7 +71,7 @@ class Console:
                 changed.pop("variants")
             if changed:
                 print("ctjax: settings other than the defaults: " + " ".join(
-                    configuration.as_override(k, v) for k, v in changed.items()))
+                    as_override(k, v) for k, v in changed.items()))
             if info["compiling"]:
                 names = ", ".join(_program_name(key) for key in info["compiling"])
                 print(f"ctjax: compiling {names}; each phase starts once its program is ready")

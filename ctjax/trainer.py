@@ -29,12 +29,12 @@ from flax import struct
 from ctjax import buffer as replay
 from ctjax.agent import Agent
 from ctjax.buffer import Buffer, Transition
-from ctjax.config import Program
 from ctjax.evaluate import make_evaluate
-from ctjax.members import MemberParams, uses_mixing, variants
+from ctjax.members import MemberParams, uses_mixing
 from ctjax.tasks import make_env, physics
 from ctjax.tasks.interface import Env, EnvState, StepOutput, all_finite
 from ctjax.sac import make_sac
+from ctjax.settings import Program
 from ctjax.td3 import make_td3
 from ctjax.transitions import Mixer, MixingState, make_mixer
 
@@ -76,7 +76,7 @@ def make_envs(cfg: Program) -> tuple[Env, Env]:
     Warp sizes its contact room by the worlds stepped together: the members while training,
     the members' evaluation episodes while evaluating."""
     impl = physics.resolve(cfg.physics.impl, cfg.env)
-    members = cfg.seeds * len(variants(cfg))
+    members = cfg.seeds * len(cfg.variants)
     build = lambda worlds: make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations,
                                     cfg.physics.episode_length, impl, worlds)
     env = build(members)

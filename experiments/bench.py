@@ -38,7 +38,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ctjax import buffer as replay
-from ctjax import config, devices, programs, tasks, trainer, transitions
+from ctjax import config, devices, programs, settings, tasks, trainer, transitions
 from ctjax.tasks import brax_mjx, interface, physics
 from ctjax.members import expand
 
@@ -71,7 +71,7 @@ class Results:
 
     def __init__(self, out: Path, name: str, args: argparse.Namespace):
         out.mkdir(parents=True, exist_ok=True)
-        self.path = out / f"{config.env_file_name(name)}.json"
+        self.path = out / f"{settings.env_file_name(name)}.json"
         self.data = {**provenance(), "part": name,
                      "args": {k: str(v) if isinstance(v, Path) else v
                               for k, v in vars(args).items()}, "rows": []}
@@ -100,7 +100,7 @@ def _bytes(tree) -> int:
     return int(sum(x.size * x.dtype.itemsize for x in jax.tree.leaves(tree)))
 
 
-def _built(cfg: config.Program, built: trainer.Trainer | None = None):
+def _built(cfg: settings.Program, built: trainer.Trainer | None = None):
     """``(trainer, sharding, params, like, seconds)``: what the programs of ``cfg`` are lowered
     with, built as ``ctjax.run`` builds them but outside its cache, and the time that took."""
     started = time.perf_counter()
@@ -111,7 +111,7 @@ def _built(cfg: config.Program, built: trainer.Trainer | None = None):
     return built, sharding, params, like, time.perf_counter() - started
 
 
-def _program_keys(cfg: config.Program, chunk: int) -> set:
+def _program_keys(cfg: settings.Program, chunk: int) -> set:
     return {("init", None), ("warmup", cfg.train.warmup), ("learn", chunk), ("evaluate", None)}
 
 
@@ -132,7 +132,7 @@ class Timeline:
         return program
 
 
-def measure(cfg: config.Program, chunk: int, built: trainer.Trainer | None = None,
+def measure(cfg: settings.Program, chunk: int, built: trainer.Trainer | None = None,
             full_eval: bool = False, overlap: bool = True) -> dict:
     """Compiles the run's programs for ``cfg`` and runs the init, the warm-up, one learning
     chunk of ``chunk`` steps and one evaluation as ``ctjax.run`` does: each as soon as its
@@ -199,7 +199,7 @@ def measure(cfg: config.Program, chunk: int, built: trainer.Trainer | None = Non
     }
 
 
-def _cfg(args, env: str, algo: str, members: int, *extra: str) -> config.Program:
+def _cfg(args, env: str, algo: str, members: int, *extra: str) -> settings.Program:
     return config.parse([f"env={env}", f"algo={algo}", f"seeds={members}",
                          f"steps={args.steps}", f"train.warmup={args.warmup}",
                          f"devices={args.devices}", "out=unused", *extra]).program

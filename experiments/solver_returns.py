@@ -23,7 +23,8 @@ import numpy as np
 
 from bench import _built, provenance, solver_setting
 from ctjax import checkpoint, devices
-from ctjax.config import Program, parse
+from ctjax.config import parse
+from ctjax.settings import Program
 from ctjax.members import expand
 
 

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from ctjax import config
+from ctjax import config, overrides, settings
 from ctjax.logs import EVAL_COLUMNS, TRAIN_COLUMNS
 from ctjax.train import main
 
@@ -29,7 +29,7 @@ def test_tiny_run_writes_config_logs_and_summary(env, algo, tiny_args, tmp_path,
         assert main(tiny_args(f"env={env}", f"algo={algo}", "seeds=2")) == 0
         out = tmp_path / "run"
         printed = capsys.readouterr().out
-        assert printed.startswith(f"ctjax: {config.ENV_ALIASES[env]}, 2 members (1 variant x "
+        assert printed.startswith(f"ctjax: {settings.ENV_ALIASES[env]}, 2 members (1 variant x "
                                   "2 seeds), 120 steps each\n")
         assert f"algo={algo} seeds=2 steps=120 " in printed and "physics.iterations" not in printed
         assert f"ctjax: writing to {out.absolute()} (" in printed
@@ -117,7 +117,7 @@ def test_module_entry_point_prints_one_error_line_and_nothing_else(tmp_path):
     assert result.returncode == 2
     assert result.stdout == ""  # MJX's import notices and Brax's warning are silenced
     assert result.stderr.splitlines() == [
-        "ctjax: error: env='pong' is not allowed; allowed: " + ", ".join(config.CHOICES["env"])]
+        "ctjax: error: env='pong' is not allowed; allowed: " + ", ".join(settings.CHOICES["env"])]
     assert not (tmp_path / "x").exists()
 
 
@@ -126,8 +126,8 @@ def test_help_lists_every_key_with_its_default_and_starts_nothing(tmp_path):
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0 and result.stderr == ""
     rows = {line.split()[0]: line.split()[1] for line in result.stdout.splitlines()
-            if line and line.split()[0] in config.LEAVES}
-    assert set(rows) == set(config.LEAVES)
+            if line and line.split()[0] in overrides.LEAVES}
+    assert set(rows) == set(overrides.LEAVES)
     assert rows["steps"] == "200000" and rows["ct.tolerance"] == "0.1" and rows["out"] == "none"
     assert "one of sac, sac_ct, td3, td3_ct" in result.stdout and "1e5" in result.stdout
     assert list(tmp_path.iterdir()) == []

@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from ctjax import config
+from ctjax import config, overrides, schedule
 from ctjax.members import expand, member_params
 from tests.conftest import override
 
@@ -46,13 +46,13 @@ def test_flattened_config_lists_every_key_and_the_swept_variants():
     flat = config.flatten(config.parse(["sweep.ct.beta=[0.3,0.7]", "out=x"]))
     assert flat["variants"] == ["sac_ct[ct.beta=0.3]", "sac_ct[ct.beta=0.7]"]
     assert flat["train.batch_size"] == 256
-    assert set(flat) == set(config.LEAVES) - set(config.INVOCATION) | {"variants"}
+    assert set(flat) == set(overrides.LEAVES) - set(config.INVOCATION) | {"variants"}
 
 
 def test_listed_variants_keep_their_order_and_settings():
     cfg = config.parse(["variants=[sac,sac_ct[ct.tune_beta=false,ct.beta=0.3],"
                         "sac_ct[ct.pairs=random]]", "seeds=2", "out=x"])
-    assert cfg.program.variants == ("sac", "sac_ct[ct.tune_beta=false ct.beta=0.3]",
+    assert cfg.program.labels == ("sac", "sac_ct[ct.tune_beta=false ct.beta=0.3]",
                             "sac_ct[ct.pairs=random]")
     params = member_params(expand(cfg.program, cfg.run.seed))
     np.testing.assert_array_equal(params.mixing.enabled, [False] * 2 + [True] * 4)
@@ -63,7 +63,7 @@ def test_listed_variants_keep_their_order_and_settings():
 
 def test_variants_survive_the_saved_config():
     cfg = config.parse(["variants=[td3,td3_ct[ct.ratio=uniform ct.tolerance=0.2]]", "out=x"])
-    again = config.parse([config.as_override(k, v) for k, v in config.flatten(cfg).items()])
+    again = config.parse([overrides.as_override(k, v) for k, v in config.flatten(cfg).items()])
     assert again == cfg
 
 
@@ -91,8 +91,8 @@ def test_evaluations_fall_on_multiples_of_every_from_step_zero_and_close_with_th
         warmup, steps, every, window, expected):
     cfg = config.parse([f"train.warmup={warmup}", f"steps={steps}", f"eval.every={every}",
                         f"eval.final_window={window}", "eval.final_every=500", "out=x"])
-    assert config.evaluation_steps(cfg.program) == expected
-    segments = config.schedule(cfg.program)
+    assert schedule.evaluation_steps(cfg.program) == expected
+    segments = schedule.schedule(cfg.program)
     assert segments[0] == ("warmup", warmup, warmup)
     assert [end for _, _, end in segments[1:]] == expected
     assert sum(length for _, length, _ in segments) == steps

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ctjax import config, reproduce
+from ctjax import config, reproduce, schedule
 from ctjax.study import plan as study
 from ctjax.study import report, runner
 
@@ -20,11 +20,11 @@ def test_the_study_holds_nine_sac_and_two_td3_variants_per_env():
     assert [r.name for r in planned] == [f"{e}-{l}" for l in ("sac", "td3") for e in study.ENVS]
     sac = config.parse([*planned[0].argv, "out=x"]).program
     td3 = config.parse([*planned[-1].argv, "out=x"]).program
-    assert len(sac.variants) == 9 and sac.variants[:2] == ("sac", "sac_ct")
-    assert "sac_ct[ct.tune_beta=false ct.beta=0.3]" in sac.variants
-    assert td3.variants == ("td3", "td3_ct") and td3.learner == "td3"
+    assert len(sac.variants) == 9 and sac.labels[:2] == ("sac", "sac_ct")
+    assert "sac_ct[ct.tune_beta=false ct.beta=0.3]" in sac.labels
+    assert td3.labels == ("td3", "td3_ct") and td3.learner == "td3"
     assert (sac.steps, sac.eval.every, sac.eval.episodes, sac.seeds) == (200_000, 5000, 10, 10)
-    assert config.evaluation_steps(sac)[-6:] == [195_000, 196_000, 197_000, 198_000, 199_000,
+    assert schedule.evaluation_steps(sac)[-6:] == [195_000, 196_000, 197_000, 198_000, 199_000,
                                                  200_000]
 
 
@@ -54,7 +54,7 @@ def test_a_study_directory_refuses_another_study(tmp_path):
 @pytest.mark.parametrize("argv, message", [
     (["table1", "seeds=10"], "out= is required"),
     (["table1", "out=x", "envs=hopper,pong"], "envs='hopper,pong' is not allowed"),
-    (["table1", "out=x", "seeds=0"], "seeds='0' is not allowed"),
+    (["table1", "out=x", "seeds=0"], "seeds=0 must be positive"),
     (["table1", "out=x", "steps=many"], "steps='many'"),
     (["table1", "out=x", "protocol=theirs"], "protocol='theirs' is not allowed"),
     (["tables"], "usage: python -m ctjax.reproduce"),
@@ -212,7 +212,7 @@ def test_the_authors_protocol_runs_hold_the_learner_and_its_ct_variant_under_the
     assert [r.name for r in planned] == ["authors-hopper-sac", "authors-gym-ant-sac",
                                          "authors-hopper-td3", "authors-gym-ant-td3"]
     program = config.parse([*planned[1].argv, "out=unused"]).program
-    assert program.env == "gym/ant" and program.variants == ("sac", "sac_ct")
+    assert program.env == "gym/ant" and program.labels == ("sac", "sac_ct")
     assert (program.train.warmup, program.train.updates, program.train.hidden_layers) == (
         0, "per_episode", 3)
     assert [study.prefix(r.name) for r in planned] == ["authors-", "authors-gym-"] * 2

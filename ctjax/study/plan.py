@@ -13,7 +13,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from ctjax.config import env_file_name
+from ctjax.settings import env_file_name
 
 ENVS = ("cheetah", "walker", "hopper", "ant")
 GYM_ENVS = tuple(f"gym/{env}" for env in ENVS)  # Gymnasium's v4 tasks on MJX

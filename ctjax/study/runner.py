@@ -35,7 +35,8 @@ from typing import Callable
 
 from tqdm import tqdm
 
-from ctjax.config import Program, parse
+from ctjax.config import parse
+from ctjax.settings import Program
 from ctjax.study import mps
 from ctjax.study import plan as study
 
