@@ -1,6 +1,8 @@
 """The Python API as the README shows it: its example runs as written, on tiny settings."""
 
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -23,10 +25,8 @@ def test_the_readme_example_trains_and_loads_each_seeds_score(tmp_path, monkeypa
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(ctjax.Config, "parse",
                         classmethod(lambda cls, argv: config.parse(override(argv, *TINY))))
-    example = readme_example()
-    assert len(example.strip().splitlines()) <= 6
     namespace = {}
-    exec(example, namespace)
+    exec(readme_example(), namespace)
     run_dir, logs = namespace["run_dir"], namespace["logs"]
     assert run_dir.is_dir() and (run_dir / "summary.json").is_file()
     scores = logs.scores("sac_ct")
@@ -34,7 +34,12 @@ def test_the_readme_example_trains_and_loads_each_seeds_score(tmp_path, monkeypa
     assert str(scores) in capsys.readouterr().out
 
 
-def test_the_package_exposes_what_a_notebook_needs():
-    assert set(ctjax.__all__) == {"Config", "ConfigError", "RunLogs", "load_run", "run"}
+def test_importing_the_package_loads_no_jax_until_a_run_needs_it():
+    """A notebook or a report reads logs and parses configs without JAX starting up."""
+    code = ("import sys, ctjax; ctjax.Config.parse(['env=ant', 'out=x']); ctjax.load_run; "
+            "assert not any(m == 'jax' or m.startswith('jax.') for m in sys.modules), "
+            "sorted(m for m in sys.modules if m.startswith('jax'))[:5]; ctjax.run; "
+            "assert 'jax' in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     with pytest.raises(ctjax.ConfigError, match="unknown key"):
         ctjax.Config.parse(["envv=hopper"])

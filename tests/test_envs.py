@@ -11,7 +11,6 @@ from brax.mjx import pipeline as brax_pipeline
 
 from ctjax.tasks.brax_mjx import (brax_environment, carried, kinematic_init, make_env,
                                   pipeline_state)
-from ctjax.tasks.solver import SOLVER_DEFAULTS
 
 LIMIT = 5
 # The tests against Brax's own env share its compiled reset and step, one worker per env.
@@ -107,15 +106,17 @@ def test_non_finite_physics_ends_the_episode_and_is_counted(hopper):
     assert bool(out.finite)
 
 
-@pytest.mark.parametrize("name, sizes", [("walker", (17, 6)), ("ant", (27, 8)),
-                                         ("cheetah", (17, 6))])
-def test_every_env_resets_to_its_obs_size_under_its_solver_default_or_the_given_one(name, sizes):
+@pytest.mark.parametrize("name, sizes, solver", [("walker", (17, 6), (2, 6)),
+                                                 ("ant", (27, 8), (1, 4)),
+                                                 ("cheetah", (17, 6), (2, 6))])
+def test_every_env_resets_to_its_obs_size_under_its_solver_default_or_the_given_one(
+        name, sizes, solver):
     env = make_env(name)
     assert (env.obs_size, env.action_size) == sizes
     state = jax.jit(env.reset)(jax.random.PRNGKey(0))
     assert state.obs.shape == (sizes[0],) and np.all(np.isfinite(np.asarray(state.obs)))
     default = brax_environment(name).sys.opt
-    assert (default.iterations, default.ls_iterations) == SOLVER_DEFAULTS[name]
+    assert (default.iterations, default.ls_iterations) == solver  # the README's settings
     given = brax_environment(name, iterations=7, ls_iterations=9).sys.opt
     assert (given.iterations, given.ls_iterations) == (7, 9)
 
