@@ -8,6 +8,8 @@ across the wrap-around, in O(batch) work.
 
 from __future__ import annotations
 
+from typing import Callable, NamedTuple
+
 import chex
 import jax
 import jax.numpy as jnp
@@ -82,3 +84,12 @@ def sample_pairs(buffer: Buffer, key: jax.Array, batch_size: int,
     anywhere = (oldest + jax.random.randint(random_key, (batch_size,), 0, buffer.size))
     second = jnp.where(random_pairs, anywhere % buffer.capacity, (first + 1) % buffer.capacity)
     return _gather(buffer, first), _gather(buffer, second), buffer.ended[first]
+
+
+class Replay(NamedTuple):
+    """The buffer's functions as the trainer calls them (:func:`init`, :func:`add`,
+    :func:`sample_pairs`); a benchmark passes another to time a step without one of them."""
+
+    init: Callable = init
+    add: Callable = add
+    sample_pairs: Callable = sample_pairs

@@ -10,7 +10,7 @@ after :func:`parse` returns.
 The members' variants are resolved here too: ``sweep.KEY=[...]`` lists make their Cartesian
 product, and ``variants=[...]`` lists them one by one, each written as its label, e.g.
 ``variants=[sac,sac_ct,sac_ct[ct.tolerance=0.05],sac_ct[ct.tune_beta=false,ct.beta=0.3]]``.
-Either way ``Program.variants`` holds them as :class:`ctjax.settings.Variant`.
+Either way ``ProgramConfig.variants`` holds them as :class:`ctjax.settings.Variant`.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from ctjax.overrides import (LEAVES, PROGRAM_LEAVES, RUN_LEAVES, as_override, fo
                              list_items, parse_value, parse_variant, unknown_key_message,
                              variant_label)
 from ctjax.schedule import schedule
-from ctjax.settings import (CHOICES, ENV_ALIASES, SWEEPABLE, Program, RunSettings,
+from ctjax.settings import (CHOICES, ENV_ALIASES, SWEEPABLE, ProgramConfig, RunConfig,
                             Variant, broken_rule, env_file_name, get, leaves, replace)
 from ctjax.tasks.solver import SOLVER_DEFAULTS
 
@@ -38,8 +38,8 @@ class Config:
     Command-line keys name the fields of either without a prefix: ``env=ant``, ``seed=3``,
     ``ct.tolerance=0.05``, ``checkpoint.every=10000``."""
 
-    program: Program = field(default_factory=Program)
-    run: RunSettings = field(default_factory=RunSettings)
+    program: ProgramConfig = field(default_factory=ProgramConfig)
+    run: RunConfig = field(default_factory=RunConfig)
 
     @classmethod
     def parse(cls, argv: list[str]) -> "Config":
@@ -62,7 +62,7 @@ def _resolve_variants(values: dict, sweep: dict, listed: list[str] | None) -> tu
     labels = []
     for combo in itertools.product(*sweep.values()):
         chosen = dict(zip(sweep, combo))
-        algo = chosen.pop("algo", values.get("algo", Program.algo))
+        algo = chosen.pop("algo", values.get("algo", ProgramConfig.algo))
         labels.append(variant_label(algo, chosen))
     return tuple(labels)
 
@@ -147,14 +147,14 @@ def _parse(argv: list[str]) -> Config:
         values["physics.iterations"] = default_iterations
     if values.get("physics.ls_iterations") is None:
         values["physics.ls_iterations"] = default_ls
-    program = _build(Program, values)
+    program = _build(ProgramConfig, values)
     variants = []
     for label in labels:
         algo, settings = parse_variant(label)
         ct = dataclasses.replace(program.ct, **{k.split(".")[1]: v for k, v in settings.items()})
         variants.append(Variant(label, algo, ct))
     program = dataclasses.replace(program, variants=tuple(variants))
-    config = Config(program=program, run=_build(RunSettings, values))
+    config = Config(program=program, run=_build(RunConfig, values))
     validate(config)
     return config
 

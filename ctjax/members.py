@@ -1,6 +1,6 @@
 """Members: the seeds x variants that one compiled program trains side by side.
 
-The variants are the config's (``Program.variants``, from ``sweep.*`` or ``variants=``); each
+The variants are the config's (``ProgramConfig.variants``, from ``sweep.*`` or ``variants=``); each
 variant gets ``seeds`` members with seeds ``seed, seed + 1, ...``. Everything that differs
 between members is an array leaf of :class:`MemberParams` and is vmapped.
 """
@@ -13,7 +13,7 @@ import jax
 import numpy as np
 from flax import struct
 
-from ctjax.settings import CTConfig, Program
+from ctjax.settings import CTConfig, ProgramConfig
 from ctjax.transitions import MixingParams
 
 
@@ -32,12 +32,12 @@ class Member:
     ct: CTConfig
 
 
-def uses_mixing(cfg: Program) -> bool:
+def uses_mixing(cfg: ProgramConfig) -> bool:
     """Whether any member of ``cfg`` trains with continuous transitions."""
     return any(variant.mixes for variant in cfg.variants)
 
 
-def expand(cfg: Program, seed: int = 0) -> list[Member]:
+def expand(cfg: ProgramConfig, seed: int = 0) -> list[Member]:
     """Every member: for each variant in order, ``cfg.seeds`` members with seeds ``seed``,
     ``seed + 1``, ..."""
     members = []

@@ -8,11 +8,11 @@ import difflib
 import typing
 
 from ctjax.errors import ConfigError
-from ctjax.settings import (CHOICES, SWEEPABLE, Program, RunSettings, broken_rule, leaves,
+from ctjax.settings import (CHOICES, SWEEPABLE, ProgramConfig, RunConfig, broken_rule, leaves,
                             replace)
 
-PROGRAM_LEAVES = {leaf.key: leaf for leaf in leaves(Program)}
-RUN_LEAVES = {leaf.key: leaf for leaf in leaves(RunSettings)}
+PROGRAM_LEAVES = {leaf.key: leaf for leaf in leaves(ProgramConfig)}
+RUN_LEAVES = {leaf.key: leaf for leaf in leaves(RunConfig)}
 LEAVES = {**PROGRAM_LEAVES, **RUN_LEAVES}
 
 

@@ -23,7 +23,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 import jax
 
 from ctjax import devices
-from ctjax.members import member_params
+from ctjax.members import expand, member_params
 from ctjax.trainer import compile_members
 
 LOWERING_ORDER = ("learn", "init", "warmup", "evaluate")
@@ -35,6 +35,15 @@ def placed(trainer, members, sharding):
     shapes and shardings, the arguments every program is lowered for."""
     params = devices.place(member_params(members), sharding)
     return params, devices.abstract(jax.eval_shape(jax.vmap(trainer.init), params), sharding)
+
+
+def build(trainer, program, seed: int = 0):
+    """``(members, sharding, params, like)``: the members of ``program`` (seeds from
+    ``seed``), sharded over its devices, and what every program of ``trainer`` is lowered
+    for (:func:`placed`)."""
+    members = expand(program, seed)
+    sharding = devices.member_sharding(len(members), program.devices)
+    return (members, sharding, *placed(trainer, members, sharding))
 
 
 def lowered_program(trainer, key, like, params, sharding):

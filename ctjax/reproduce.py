@@ -13,8 +13,9 @@ the card's memory holds, up to 8; ``workers=1``: one at a time). ``gpus=N`` uses
 GPUs. Other ``key=value`` arguments are passed to every run (e.g. ``steps=2000`` for a smoke
 test). ``protocol=authors`` runs SAC and SAC+c.t. (TD3 and TD3+c.t.) under the authors' code's
 protocol (no random warm-up, updates in bursts at episode ends, 3 hidden layers), as runs named
-``authors-<env>-<learner>`` that the report compares with ctjax's. ``time_limit=S`` checkpoints every run still going after S seconds and starts no new
-one, so that a lease of a few minutes can carry the study forward; call again to continue.
+``authors-<env>-<learner>`` that the report compares with ctjax's. ``time_limit=S`` checkpoints
+every run still going after S seconds and starts no new one, so that a lease of a few minutes
+can carry the study forward; call again to continue.
 
 ``report DIR [to=DIR]`` writes the tables of :mod:`ctjax.study.report` and the figures of
 :mod:`ctjax.study.figures`, from the runs' logs alone, into ``DIR/report``.

@@ -38,9 +38,9 @@ from ctjax import checkpoint, devices, programs
 from ctjax import config as configuration
 from ctjax.config import Config, ConfigError
 from ctjax.logs import EVAL_COLUMNS, TRAIN_COLUMNS, Table, log_segment
-from ctjax.members import Member, expand
+from ctjax.members import Member
 from ctjax.schedule import schedule
-from ctjax.settings import Program
+from ctjax.settings import ProgramConfig
 from ctjax.tasks import physics
 from ctjax.tasks.interface import Env
 from ctjax.trainer import diverged, make_trainer
@@ -57,19 +57,18 @@ def check_out_dir(out: str) -> None:
 
 
 @functools.lru_cache(maxsize=4)
-def _programs(program: Program, members: int, env: Env | None = None):
-    """The trainer, the member sharding and a cache of its compiled programs for one
-    ``Program`` (on ``env`` where given): runs in one process with the same program (a
-    notebook's, a test's) reuse them."""
-    trainer = make_trainer(program, env=env)
-    return trainer, devices.member_sharding(members, program.devices), {}
+def _programs(program: ProgramConfig, env: Env | None = None):
+    """The trainer and a cache of its compiled programs for one ``ProgramConfig`` (on ``env``
+    where given): runs in one process with the same program (a notebook's, a test's) reuse
+    them."""
+    return make_trainer(program, env=env), {}
 
 
 @dataclass
 class Prepared:
     """A run ready for its loop: members, programs compiling, the state and the logs."""
 
-    cfg: Config
+    config: Config
     members: list[Member]
     out: Path
     params: Any
@@ -83,27 +82,26 @@ class Prepared:
     devices: int
 
 
-def with_physics_resolved(cfg: Config) -> Config:
-    """``cfg`` with ``physics.impl`` as it runs here (``auto`` resolved to ``jax`` or
+def with_physics_resolved(config: Config) -> Config:
+    """``config`` with ``physics.impl`` as it runs here (``auto`` resolved to ``jax`` or
     ``warp``), so that the run directory records the physics in use."""
-    impl = physics.resolve(cfg.program.physics.impl, cfg.program.env)
+    impl = physics.resolve(config.program.physics.impl, config.program.env)
     program = dataclasses.replace(
-        cfg.program, physics=dataclasses.replace(cfg.program.physics, impl=impl))
-    return dataclasses.replace(cfg, program=program)
+        config.program, physics=dataclasses.replace(config.program.physics, impl=impl))
+    return dataclasses.replace(config, program=program)
 
 
-def prepare(cfg: Config, env: Env | None = None) -> Prepared:
+def prepare(config: Config, env: Env | None = None) -> Prepared:
     """Expands the members, starts the compiles, restores or initialises the state, and
     opens the run directory (writing only once the config has been checked); ``env``, where
     given, is trained on instead of the task the config names."""
-    cfg = with_physics_resolved(cfg)
-    program, resume = cfg.program, cfg.run.resume is not None
-    out = Path(cfg.run.out)
+    config = with_physics_resolved(config)
+    program, resume = config.program, config.run.resume is not None
+    out = Path(config.run.out)
     if not resume:
-        check_out_dir(cfg.run.out)
-    members = expand(program, cfg.run.seed)
-    trainer, sharding, compiled = _programs(program, len(members), env)
-    params, like = programs.placed(trainer, members, sharding)
+        check_out_dir(config.run.out)
+    trainer, compiled = _programs(program, env)
+    members, sharding, params, like = programs.build(trainer, program, config.run.seed)
     identity = checkpoint.identity(program, len(members), like)
     writes = devices.is_first_process()
     if resume:
@@ -119,7 +117,7 @@ def prepare(cfg: Config, env: Env | None = None) -> Prepared:
     compiling = programs.Compiling(trainer, needed, like, params, sharding, compiled)
     if writes:
         out.mkdir(parents=True, exist_ok=True)
-        (out / "config.json").write_text(json.dumps(configuration.flatten(cfg), indent=2) + "\n")
+        (out / "config.json").write_text(json.dumps(configuration.flatten(config), indent=2) + "\n")
         if not resume:
             with (out / "members.csv").open("w", newline="") as file:
                 writer = csv.writer(file)
@@ -127,7 +125,7 @@ def prepare(cfg: Config, env: Env | None = None) -> Prepared:
                 writer.writerows([m.index, m.seed, m.variant] for m in members)
     if not resume:
         state = compiling.get(("init", None))(params)
-    return Prepared(cfg, members, out, params, state, start, identity, compiling,
+    return Prepared(config, members, out, params, state, start, identity, compiling,
                     Table(out / "eval.csv", EVAL_COLUMNS, rows["eval"], writes),
                     Table(out / "train.csv", TRAIN_COLUMNS, rows["train"], writes), writes,
                     sharding.mesh.size)
@@ -144,8 +142,8 @@ def loop(prepared: Prepared, progress: Progress, should_stop: Callable[[], str |
     """Runs every segment left, logging and checkpointing; returns how it went:
     ``{"step", "stopped" (a reason or None), "run_s", "eval_overflow"}`` (the evaluation
     steps of this call whose physics overflowed)."""
-    cfg, compiling, began = prepared.cfg, prepared.compiling, time.monotonic()
-    program, settings = cfg.program, cfg.run
+    config, compiling, began = prepared.config, prepared.compiling, time.monotonic()
+    program, run_settings = config.program, config.run
     who = [{"member": m.index, "seed": m.seed, "variant": m.variant} for m in prepared.members]
     state, run_s, step, stopped = prepared.state, 0.0, prepared.start, None
     eval_overflow = 0
@@ -178,18 +176,18 @@ def loop(prepared: Prepared, progress: Progress, should_stop: Callable[[], str |
         now = time.monotonic()
         stopped = None
         if end < program.steps:
-            if settings.stop_after is not None and end >= settings.stop_after:
-                stopped = f"stop_after={settings.stop_after}"
-            elif settings.time_limit is not None and now - began >= settings.time_limit:
-                stopped = f"time_limit={settings.time_limit:g} s"
+            if run_settings.stop_after is not None and end >= run_settings.stop_after:
+                stopped = f"stop_after={run_settings.stop_after}"
+            elif run_settings.time_limit is not None and now - began >= run_settings.time_limit:
+                stopped = f"time_limit={run_settings.time_limit:g} s"
             else:
                 stopped = should_stop()
-        due = (end - last_saved >= settings.checkpoint.every
-               or now - saved_at >= settings.checkpoint.every_s)
+        due = (end - last_saved >= run_settings.checkpoint.every
+               or now - saved_at >= run_settings.checkpoint.every_s)
         if end == program.steps or stopped or due:
             meta = {"step": end, "identity": prepared.identity,
                     "rows": {"eval": prepared.eval_log.rows, "train": prepared.train_log.rows}}
-            checkpoint.save(prepared.out, end, state, meta, settings.checkpoint.keep)
+            checkpoint.save(prepared.out, end, state, meta, run_settings.checkpoint.keep)
             last_saved, saved_at = end, time.monotonic()
         if stopped:
             break
@@ -206,14 +204,14 @@ def finish(prepared: Prepared, outcome: dict) -> dict | None:
                             "diverged": jax.jit(jax.vmap(diverged))(prepared.state)})
     if not prepared.writes:
         return None
-    members, cfg = prepared.members, prepared.cfg.program
+    members, program = prepared.members, prepared.config.program
     timing = {"compile_s": round(prepared.compiling.compile_s, 2),
               "compile_wait_s": round(prepared.compiling.waited_s, 2),
               "run_s": round(outcome["run_s"], 2),
               "member_steps_per_s": len(members) * (outcome["step"] - prepared.start)
               / max(outcome["run_s"], 1e-9),
               "resumed_at": prepared.start, "devices": prepared.devices}
-    summary = _summary(cfg, members, prepared.out, health, timing)
+    summary = _summary(program, members, prepared.out, health, timing)
     summary.update(finished=outcome["stopped"] is None, step=outcome["step"],
                    stopped=outcome["stopped"],
                    overflow={"train_steps": int(np.sum(health["overflow"])),
@@ -222,16 +220,16 @@ def finish(prepared: Prepared, outcome: dict) -> dict | None:
     return summary
 
 
-def run(cfg: Config, progress: Progress | None = None,
+def run(config: Config, progress: Progress | None = None,
         should_stop: Callable[[], str | None] = lambda: None, env: Env | None = None) -> Path:
-    """Trains every member of ``cfg`` (or resumes ``cfg.run.resume``) and returns the run
+    """Trains every member of ``config`` (or resumes ``config.run.resume``) and returns the run
     directory; ``summary.json`` there says whether it finished (``finished``) or where and why
     it stopped (``step``, ``stopped``). ``env`` (a :class:`ctjax.tasks.interface.Env`) replaces
-    the task that ``cfg`` names: a task of one's own, or a test's toy."""
+    the task that ``config`` names: a task of one's own, or a test's toy."""
     progress = progress or (lambda step, info: None)
-    prepared = prepare(cfg, env)
+    prepared = prepare(config, env)
     progress(prepared.start, {"event": "start", "members": len(prepared.members),
-                              "steps": cfg.program.steps, "out": prepared.out.absolute(),
+                              "steps": config.program.steps, "out": prepared.out.absolute(),
                               "compiling": prepared.compiling.missing})
     outcome = loop(prepared, progress, should_stop)
     summary = finish(prepared, outcome)
@@ -239,7 +237,7 @@ def run(cfg: Config, progress: Progress | None = None,
     return prepared.out
 
 
-def _summary(cfg, members, out, health, timing) -> dict:
+def _summary(program, members, out, health, timing) -> dict:
     last = {}
     if (out / "eval.csv").is_file():
         with (out / "eval.csv").open(newline="") as file:
@@ -258,12 +256,12 @@ def _summary(cfg, members, out, health, timing) -> dict:
     device = jax.devices()[0]
     memory = device.memory_stats() or {}
     return {
-        "env": cfg.env, "steps": cfg.steps, "members": len(members), "final": final,
+        "env": program.env, "steps": program.steps, "members": len(members), "final": final,
         "diverged_members": [row["member"] for row in final if row["diverged"]],
         "variants": {label: {"seeds": len(v), "return_mean": float(np.mean(v)),
                              "return_std": float(np.std(v))} for label, v in per_variant.items()},
-        "physics": {"impl": cfg.physics.impl, "iterations": cfg.physics.iterations,
-                    "ls_iterations": cfg.physics.ls_iterations},
+        "physics": {"impl": program.physics.impl, "iterations": program.physics.iterations,
+                    "ls_iterations": program.physics.ls_iterations},
         "versions": physics.versions(),
         "timing": {**timing, "device": device.device_kind, "platform": device.platform,
                    "jax": jax.__version__, "peak_device_bytes": memory.get("peak_bytes_in_use")},

@@ -3,10 +3,10 @@ learning segments between them, each of which the host loop runs as one compiled
 
 from __future__ import annotations
 
-from ctjax.settings import Program
+from ctjax.settings import ProgramConfig
 
 
-def evaluation_steps(cfg: Program) -> list[int]:
+def evaluation_steps(cfg: ProgramConfig) -> list[int]:
     """The steps after which the members are evaluated: every multiple of ``eval.every``
     counted from step 0 that lies after the warm-up, and the run's final window of
     ``eval.final_window`` evaluations ``eval.final_every`` apart, ending at ``steps``."""
@@ -16,7 +16,7 @@ def evaluation_steps(cfg: Program) -> list[int]:
     return sorted({*every, *(step for step in final if step > cfg.train.warmup)})
 
 
-def schedule(cfg: Program) -> list[tuple[str, int, int]]:
+def schedule(cfg: ProgramConfig) -> list[tuple[str, int, int]]:
     """``(phase, env steps, step at its end)``: the warm-up, then learning segments that end at
     the evaluation steps (:func:`evaluation_steps`)."""
     done = cfg.train.warmup

@@ -1,8 +1,8 @@
 """The typed settings of a run: frozen dataclasses, one per section, whose fields carry their
 ``--help`` text and the rule a value must keep (:func:`option`).
 
-:class:`Program` holds what shapes the compiled programs and :class:`RunSettings` what only the
-run uses; :mod:`ctjax.config` parses ``key=value`` text into them. Each member variant is a
+:class:`ProgramConfig` holds what shapes the compiled programs and :class:`RunConfig` what
+only the run uses; :mod:`ctjax.config` parses ``key=value`` text into them. Each member variant is a
 :class:`Variant`: its label, its algo and its c.t. settings, resolved once.
 """
 
@@ -156,8 +156,8 @@ class Variant:
 
 
 @dataclass(frozen=True)
-class Program:
-    """What the compiled programs depend on: a run with the same Program reuses them."""
+class ProgramConfig:
+    """What the compiled programs depend on: a run with the same ProgramConfig reuses them."""
 
     env: str = option("hopper", "the task: Brax's MJX port, or gym/NAME for Gymnasium's v4 "
                       "task on MJX; walker2d and halfcheetah name walker and cheetah")
@@ -184,7 +184,7 @@ class Program:
 
 
 @dataclass(frozen=True)
-class RunSettings:
+class RunConfig:
     """What only the run uses: where it writes, its seeds, when it checkpoints and stops."""
 
     seed: int = option(0, "members of a variant use seeds seed, seed+1, ...", NON_NEGATIVE)

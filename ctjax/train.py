@@ -49,8 +49,8 @@ class Console:
     """Progress on the terminal: a line per stage, and for the learning phase a bar of
     member-steps whose rate and ETA count learning only (not the warm-up or compiling)."""
 
-    def __init__(self, cfg: Config, enabled: bool = True):
-        self.cfg, self.enabled, self.bar, self.members = cfg, enabled, None, 1
+    def __init__(self, config: Config, enabled: bool = True):
+        self.config, self.enabled, self.bar, self.members = config, enabled, None, 1
 
     def __call__(self, step: int, info: dict) -> None:
         event = info["event"]
@@ -58,12 +58,12 @@ class Console:
             return
         if event == "start":
             self.members = info["members"]
-            program = self.cfg.program
+            program = self.config.program
             variants = len(program.variants)
             print(f"ctjax: {program.env}, {_count(info['members'], 'member')} ("
                   f"{_count(variants, 'variant')} x {_count(program.seeds, 'seed')}), "
                   f"{program.steps} steps each")
-            changed = configuration.changed(self.cfg)
+            changed = configuration.changed(self.config)
             changed.pop("out", None)
             if variants > 1:  # the variants name their algos
                 changed.pop("algo", None)
@@ -78,7 +78,7 @@ class Console:
             print(f"ctjax: writing to {info['out']} (every setting: config.json there)",
                   flush=True)
         elif event == "learning":
-            total = self.members * self.cfg.program.steps
+            total = self.members * self.config.program.steps
             self.bar = tqdm(total=total, initial=self.members * step, unit="member-step",
                             unit_scale=True, dynamic_ncols=True)
         elif event == "compiled":
@@ -94,7 +94,7 @@ class Console:
         elif event == "end":
             if self.bar is not None:
                 self.bar.close()
-            out = self.cfg.run.out
+            out = self.config.run.out
             summary = info["summary"]
             if info["stopped"]:
                 print(f"ctjax: stopped at step {step} ({info['stopped']}); continue with: "
@@ -151,13 +151,14 @@ def main(argv: list[str] | None = None) -> int:
         print(usage())
         return 0
     try:
-        cfg = Config.parse(argv)
+        config = Config.parse(argv)
         from ctjax import devices, runner  # JAX: after the settings are checked
 
         devices.join_hosts()
         runner.use_compilation_cache()
         with Interrupts() as interrupts:
-            runner.run(cfg, Console(cfg, enabled=devices.is_first_process()), interrupts.reason)
+            console = Console(config, enabled=devices.is_first_process())
+            runner.run(config, console, interrupts.reason)
     except UserError as error:
         print(f"ctjax: error: {error}", file=sys.stderr)
         return 2

@@ -26,15 +26,14 @@ import jax
 import jax.numpy as jnp
 from flax import struct
 
-from ctjax import buffer as replay
 from ctjax.agent import Agent
-from ctjax.buffer import Buffer, Transition
+from ctjax.buffer import Buffer, Replay, Transition
 from ctjax.evaluate import make_evaluate
 from ctjax.members import MemberParams, uses_mixing
 from ctjax.tasks import make_env, physics
 from ctjax.tasks.interface import Env, EnvState, StepOutput, all_finite
 from ctjax.sac import make_sac
-from ctjax.settings import Program
+from ctjax.settings import ProgramConfig
 from ctjax.td3 import make_td3
 from ctjax.transitions import Mixer, MixingState, make_mixer
 
@@ -61,7 +60,7 @@ class Trainer(NamedTuple):
     evaluate: Callable[[Any, jax.Array], dict]
 
 
-def make_agent(cfg: Program, obs_size: int, action_size: int) -> Agent:
+def make_agent(cfg: ProgramConfig, obs_size: int, action_size: int) -> Agent:
     common = dict(obs_size=obs_size, action_size=action_size, hidden=cfg.train.hidden,
                   gamma=cfg.train.gamma, tau=cfg.train.tau)
     if cfg.learner == "sac":
@@ -71,7 +70,7 @@ def make_agent(cfg: Program, obs_size: int, action_size: int) -> Agent:
                     explore_noise=cfg.td3.explore_noise, **common)
 
 
-def make_envs(cfg: Program) -> tuple[Env, Env]:
+def make_envs(cfg: ProgramConfig) -> tuple[Env, Env]:
     """The task for training and for evaluation. Under JAX physics they are one env; MuJoCo
     Warp sizes its contact room by the worlds stepped together: the members while training,
     the members' evaluation episodes while evaluating."""
@@ -83,14 +82,17 @@ def make_envs(cfg: Program) -> tuple[Env, Env]:
     return env, (env if impl == "jax" else build(members * cfg.eval.episodes))
 
 
-def make_trainer(cfg: Program, env: Env | None = None, eval_env: Env | None = None) -> Trainer:
-    """The per-member programs of ``cfg``; ``env`` (and ``eval_env``, by default ``env``)
-    replace the task that ``cfg`` names."""
+def make_trainer(cfg: ProgramConfig, env: Env | None = None, eval_env: Env | None = None,
+                 agent: Agent | None = None, mixer: Mixer | None = None,
+                 replay: Replay = Replay()) -> Trainer:
+    """The per-member programs of ``cfg``. Each part may be given instead of the one ``cfg``
+    makes: ``env`` (and ``eval_env``, by default ``env``) for the task it names, ``agent``,
+    ``mixer`` (:func:`ctjax.transitions.make_mixer`) and the buffer's ``replay`` functions."""
     if env is None:
         env, eval_env = make_envs(cfg)
-    agent = make_agent(cfg, env.obs_size, env.action_size)
-    mixer: Mixer = make_mixer(env.obs_size, env.action_size, cfg.train.hidden, cfg.ct.disc_lr,
-                              cfg.ct.beta_lr, cfg.ct.beta_min)
+    agent = agent or make_agent(cfg, env.obs_size, env.action_size)
+    mixer = mixer or make_mixer(env.obs_size, env.action_size, cfg.train.hidden,
+                                cfg.ct.disc_lr, cfg.ct.beta_lr, cfg.ct.beta_min)
     run_episodes = make_evaluate(eval_env or env, agent.act, cfg.eval.episodes)
     capacity = min(cfg.train.buffer_size, cfg.steps)
     batch_size = cfg.train.batch_size

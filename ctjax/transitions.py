@@ -96,11 +96,12 @@ def symmetric_beta(key: jax.Array, beta: jax.Array, shape: tuple[int, ...]) -> j
 
 
 def sample_ratio(key: jax.Array, beta: jax.Array, first_ended: jax.Array,
-                 params: MixingParams) -> jax.Array:
-    """``eps ~ Beta(beta, beta)`` (or U[0, 1]) per sample, 0 where the episode ended at t."""
+                 params: MixingParams, draw_beta=symmetric_beta) -> jax.Array:
+    """``eps ~ Beta(beta, beta)`` (or U[0, 1]) per sample, 0 where the episode ended at t;
+    ``draw_beta(key, beta, shape)`` draws the Beta samples."""
     beta_key, uniform_key = jax.random.split(key)
     shape = first_ended.shape
-    from_beta = symmetric_beta(beta_key, beta, shape)
+    from_beta = draw_beta(beta_key, beta, shape)
     from_uniform = jax.random.uniform(uniform_key, shape)
     eps = jnp.where(params.uniform_ratio, from_uniform, from_beta)
     return jnp.where(params.enabled & ~first_ended, eps, 0.0)
@@ -145,7 +146,9 @@ def tune_temperature(beta: jax.Array, opt_state: optax.OptState, mean_distance: 
 
 
 def make_mixer(obs_size: int, action_size: int, hidden: tuple[int, ...], disc_lr: float,
-               beta_lr: float, beta_min: float) -> Mixer:
+               beta_lr: float, beta_min: float, draw_beta=symmetric_beta) -> Mixer:
+    """The discriminator and the temperature of Eqs. 2-5 and the mixing of Eq. 1;
+    ``draw_beta`` draws eps's Beta samples (:func:`sample_ratio`)."""
     network = MLP(hidden=hidden, out=obs_size + 1)
     disc_opt = optax.adam(disc_lr)
     beta_opt = optax.adam(beta_lr)
@@ -168,7 +171,7 @@ def make_mixer(obs_size: int, action_size: int, hidden: tuple[int, ...], disc_lr
         updates, disc_opt_state = disc_opt.update(grads, state.disc_opt, state.disc_params)
         disc_params = optax.apply_updates(state.disc_params, updates)
 
-        eps = sample_ratio(key, state.beta, first_ended, params)
+        eps = sample_ratio(key, state.beta, first_ended, params, draw_beta)
         mixed = mix(first, second, eps)
         mean_distance = jnp.mean(distance(network.apply, disc_params, first, second, mixed, eps))
 

@@ -38,9 +38,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from ctjax import buffer as replay
-from ctjax import config, devices, programs, settings, tasks, trainer, transitions
+from ctjax import config, programs, settings, tasks, trainer, transitions
 from ctjax.tasks import brax_mjx, interface, physics
-from ctjax.members import expand
 
 
 def _host_cpu() -> str:
@@ -100,18 +99,17 @@ def _bytes(tree) -> int:
     return int(sum(x.size * x.dtype.itemsize for x in jax.tree.leaves(tree)))
 
 
-def _built(cfg: settings.Program, built: trainer.Trainer | None = None):
+def _built(cfg: settings.ProgramConfig, built: trainer.Trainer | None = None):
     """``(trainer, sharding, params, like, seconds)``: what the programs of ``cfg`` are lowered
-    with, built as ``ctjax.run`` builds them but outside its cache, and the time that took."""
+    with, built as ``ctjax.run`` builds them (:func:`ctjax.programs.build`) but outside its
+    cache, and the time that took."""
     started = time.perf_counter()
     built = built or trainer.make_trainer(cfg)
-    members = expand(cfg)
-    sharding = devices.member_sharding(len(members), cfg.devices)
-    params, like = programs.placed(built, members, sharding)
+    _, sharding, params, like = programs.build(built, cfg)
     return built, sharding, params, like, time.perf_counter() - started
 
 
-def _program_keys(cfg: settings.Program, chunk: int) -> set:
+def _program_keys(cfg: settings.ProgramConfig, chunk: int) -> set:
     return {("init", None), ("warmup", cfg.train.warmup), ("learn", chunk), ("evaluate", None)}
 
 
@@ -132,7 +130,7 @@ class Timeline:
         return program
 
 
-def measure(cfg: settings.Program, chunk: int, built: trainer.Trainer | None = None,
+def measure(cfg: settings.ProgramConfig, chunk: int, built: trainer.Trainer | None = None,
             full_eval: bool = False, overlap: bool = True) -> dict:
     """Compiles the run's programs for ``cfg`` and runs the init, the warm-up, one learning
     chunk of ``chunk`` steps and one evaluation as ``ctjax.run`` does: each as soon as its
@@ -199,13 +197,15 @@ def measure(cfg: settings.Program, chunk: int, built: trainer.Trainer | None = N
     }
 
 
-def _cfg(args, env: str, algo: str, members: int, *extra: str) -> settings.Program:
+def _cfg(args, env: str, algo: str, members: int, *extra: str) -> settings.ProgramConfig:
     return config.parse([f"env={env}", f"algo={algo}", f"seeds={members}",
                          f"steps={args.steps}", f"train.warmup={args.warmup}",
                          f"devices={args.devices}", "out=unused", *extra]).program
 
 
 def throughput(args) -> None:
+    """Per env and member count: compile, start-up, learning and evaluation speed of a run's
+    programs (:func:`measure`)."""
     results = Results(args.out, args.name or f"throughput-{args.env}-{args.algo}", args)
     full_eval = {int(m) for m in args.full_eval.split(",") if m}
     for env in args.env.split(","):
@@ -245,30 +245,12 @@ def stages(args) -> None:
     cfg = _cfg(args, args.env, args.algo, args.members)
     env = tasks.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
     for stage in args.stages.split(","):
-        make = STAGES[stage]
         if not _within(args.deadline):
             print(f"deadline reached; skipped {stage}")
             continue
-        with make(cfg, env) as (variant_cfg, built):
-            row = measure(variant_cfg, args.chunk or 1000, built)
+        variant_cfg, built = STAGES[stage](cfg, env)
+        row = measure(variant_cfg, args.chunk or 1000, built)
         results.add({"without": stage, **row})
-
-
-class _Patched:
-    """Replaces ``module.name`` by ``value`` inside a ``with`` block, yielding ``result()``."""
-
-    def __init__(self, patches: list[tuple[object, str, object]], result):
-        self.patches, self.result, self.saved = patches, result, []
-
-    def __enter__(self):
-        self.saved = [(module, name, getattr(module, name)) for module, name, _ in self.patches]
-        for module, name, value in self.patches:
-            setattr(module, name, value)
-        return self.result()
-
-    def __exit__(self, *exc):
-        for module, name, value in self.saved:
-            setattr(module, name, value)
 
 
 def _frozen_env(env: interface.Env) -> interface.Env:
@@ -291,12 +273,10 @@ def _never_ending(env: interface.Env) -> interface.Env:
     return env._replace(advance=advance)
 
 
-def _idle_agent(make_agent):
-    def make(*a, **kw):
-        agent = make_agent(*a, **kw)
-        idle = lambda state, batch, key: (state, {"critic_loss": jnp.sum(batch.reward) * 0})
-        return agent._replace(update_critic=idle, update_actor=lambda s, b, k: (s, {}))
-    return make
+def _idle_agent(cfg: settings.ProgramConfig, env: interface.Env):
+    agent = trainer.make_agent(cfg, env.obs_size, env.action_size)
+    idle = lambda state, batch, key: (state, {"critic_loss": jnp.sum(batch.reward) * 0})
+    return agent._replace(update_critic=idle, update_actor=lambda s, b, k: (s, {}))
 
 
 def _first_slots(buffer, key, batch_size, random_pairs=False):
@@ -306,27 +286,34 @@ def _first_slots(buffer, key, batch_size, random_pairs=False):
     return first, second, buffer.ended[:batch_size]
 
 
+def _without_ct(cfg: settings.ProgramConfig) -> settings.ProgramConfig:
+    """``cfg`` with every variant's c.t. off: no discriminator, no temperature, no mixing."""
+    plain = tuple(dataclasses.replace(v, algo=v.learner) for v in cfg.variants)
+    return dataclasses.replace(cfg, algo=cfg.learner, variants=plain)
+
+
+def _mixer_drawing_beta_with_jax(cfg: settings.ProgramConfig, env: interface.Env):
+    draw = lambda key, beta, shape: jax.random.beta(key, beta, beta, shape)
+    return transitions.make_mixer(env.obs_size, env.action_size, cfg.train.hidden,
+                                  cfg.ct.disc_lr, cfg.ct.beta_lr, cfg.ct.beta_min, draw)
+
+
+# stage: (cfg, env) -> (the config measured, its trainer without that stage)
 STAGES = {
-    "nothing": lambda cfg, env: _Patched([], lambda: (cfg, trainer.make_trainer(cfg, env))),
-    "env_step": lambda cfg, env: _Patched(
-        [], lambda: (cfg, trainer.make_trainer(cfg, _frozen_env(env)))),
-    "env_reset": lambda cfg, env: _Patched(
-        [], lambda: (cfg, trainer.make_trainer(cfg, env._replace(
-            step=lambda state, action, key: env.advance(state, action))))),
-    "buffer_add": lambda cfg, env: _Patched(
-        [(replay, "add", lambda buffer, *a: buffer)],
-        lambda: (cfg, trainer.make_trainer(cfg, env))),
-    "pair_sampling": lambda cfg, env: _Patched(
-        [(replay, "sample_pairs", _first_slots)], lambda: (cfg, trainer.make_trainer(cfg, env))),
-    "mixing_discriminator_beta": lambda cfg, env: _Patched(
-        [], lambda: (dataclasses.replace(cfg, algo=cfg.learner),
-                     trainer.make_trainer(dataclasses.replace(cfg, algo=cfg.learner), env))),
-    "loop_free_beta_draw": lambda cfg, env: _Patched(
-        [(transitions, "symmetric_beta", lambda key, beta, shape: jax.random.beta(
-            key, beta, beta, shape))], lambda: (cfg, trainer.make_trainer(cfg, env))),
-    "agent_updates": lambda cfg, env: _Patched(
-        [(trainer, "make_agent", _idle_agent(trainer.make_agent))],
-        lambda: (cfg, trainer.make_trainer(cfg, env))),
+    "nothing": lambda cfg, env: (cfg, trainer.make_trainer(cfg, env)),
+    "env_step": lambda cfg, env: (cfg, trainer.make_trainer(cfg, _frozen_env(env))),
+    "env_reset": lambda cfg, env: (cfg, trainer.make_trainer(cfg, env._replace(
+        step=lambda state, action, key: env.advance(state, action)))),
+    "buffer_add": lambda cfg, env: (cfg, trainer.make_trainer(
+        cfg, env, replay=replay.Replay(add=lambda buffer, *a: buffer))),
+    "pair_sampling": lambda cfg, env: (cfg, trainer.make_trainer(
+        cfg, env, replay=replay.Replay(sample_pairs=_first_slots))),
+    "mixing_discriminator_beta": lambda cfg, env: (
+        _without_ct(cfg), trainer.make_trainer(_without_ct(cfg), env)),
+    "loop_free_beta_draw": lambda cfg, env: (cfg, trainer.make_trainer(
+        cfg, env, mixer=_mixer_drawing_beta_with_jax(cfg, env))),
+    "agent_updates": lambda cfg, env: (cfg, trainer.make_trainer(
+        cfg, env, agent=_idle_agent(cfg, env))),
 }
 
 
@@ -337,9 +324,9 @@ def brax_sac(args) -> None:
     if not _within(args.deadline):
         print("deadline reached; skipped Brax SAC")
         return
-    if not hasattr(jax, "device_put_replicated"):  # removed in JAX 0.11; Brax still calls it
-        jax.device_put_replicated = lambda tree, devs: jax.tree.map(
-            lambda x: jnp.stack([x] * len(devs)), tree)
+    if not hasattr(jax, "device_put_replicated"):
+        raise SystemExit(f"bench brax: Brax's SAC calls jax.device_put_replicated, which jax "
+                         f"{jax.__version__} no longer has; allowed: an older jax that has it")
     results = Results(args.out, f"brax-sac-{args.env}", args)
     cfg = _cfg(args, args.env, "sac", 1)
     env = brax_mjx.brax_environment(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
@@ -429,42 +416,49 @@ def _random_rollout(env: interface.Env, count: int, steps: int, key: jax.Array) 
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("part", choices=["throughput", "stages", "brax", "solver",
-                                            "compile"])
-    parser.add_argument("--env", default="hopper")
-    parser.add_argument("--algo", default="sac_ct")
-    parser.add_argument("--members", default="16")
-    parser.add_argument("--steps", type=int, default=200_000, help="the run length whose "
-                        "settings are measured (the buffer holds min(buffer_size, steps))")
-    parser.add_argument("--warmup", type=int, default=1000)
-    parser.add_argument("--chunk", type=int, default=None, help="env steps of learning timed "
-                        "(throughput, compile: the run's eval.every, beside which the "
-                        "evaluation compiles; stages, brax: 1000)")
-    parser.add_argument("--devices", type=int, default=0)
-    parser.add_argument("--full-eval", default="16", help="member counts at which a "
-                        "full-length evaluation is timed too")
-    parser.add_argument("--stages", default=",".join(STAGES), help="the stages part's "
-                        "variants, by name: " + ", ".join(STAGES))
-    parser.add_argument("--settings", default="1x4,2x6,xml")
-    parser.add_argument("--envs", type=int, default=256)
-    parser.add_argument("--rollout", type=int, default=1000)
-    parser.add_argument("--no-overlap", action="store_true", help="throughput: compile every "
-                        "program before running any")
-    parser.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="throughput: "
-                        "config overrides, as on the training command line (e.g. "
-                        "physics.iterations=2 physics.ls_iterations=6)")
-    parser.add_argument("--deadline", type=float, default=None)
-    parser.add_argument("--name", default=None)
-    parser.add_argument("--out", type=Path, default=Path("bench-results"))
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    tools = parser.add_subparsers(dest="tool", required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--env", default="hopper")
+    common.add_argument("--deadline", type=float, default=None)
+    common.add_argument("--name", default=None)
+    common.add_argument("--out", type=Path, default=Path("bench-results"))
+    program = argparse.ArgumentParser(add_help=False, parents=[common])
+    program.add_argument("--algo", default="sac_ct")
+    program.add_argument("--steps", type=int, default=200_000, help="the run length whose "
+                         "settings are measured (the buffer holds min(buffer_size, steps))")
+    program.add_argument("--warmup", type=int, default=1000)
+    program.add_argument("--chunk", type=int, default=None, help="env steps of learning timed "
+                         "(throughput, compile: the run's eval.every, beside which the "
+                         "evaluation compiles; stages, brax: 1000)")
+    program.add_argument("--devices", type=int, default=0)
+    throughput_tool = tools.add_parser("throughput", parents=[program], help=throughput.__doc__)
+    throughput_tool.add_argument("--members", default="16")
+    throughput_tool.add_argument("--full-eval", default="16", help="member counts at which a "
+                                 "full-length evaluation is timed too")
+    throughput_tool.add_argument("--no-overlap", action="store_true", help="compile every "
+                                 "program before running any")
+    throughput_tool.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                                 help="config overrides, as on the training command line "
+                                 "(e.g. physics.iterations=2 physics.ls_iterations=6)")
+    compile_tool = tools.add_parser("compile", parents=[program], help=compile_times.__doc__)
+    compile_tool.add_argument("--members", default="16")
+    stages_tool = tools.add_parser("stages", parents=[program], help=stages.__doc__)
+    stages_tool.add_argument("--members", type=int, default=16)
+    stages_tool.add_argument("--stages", default=",".join(STAGES), help="the variants, by "
+                             "name: " + ", ".join(STAGES))
+    tools.add_parser("brax", parents=[program], help=brax_sac.__doc__)
+    solver_tool = tools.add_parser("solver", parents=[common], help=solver.__doc__)
+    solver_tool.add_argument("--settings", default="1x4,2x6,xml")
+    solver_tool.add_argument("--envs", type=int, default=256)
+    solver_tool.add_argument("--rollout", type=int, default=1000)
     args = parser.parse_args()
-    if args.part == "stages":
-        args.members = int(args.members)
+    if args.tool == "stages":
         unknown = sorted(set(args.stages.split(",")) - set(STAGES))
         if unknown:
             parser.error(f"--stages: unknown {', '.join(unknown)}; allowed: {', '.join(STAGES)}")
     {"throughput": throughput, "stages": stages, "brax": brax_sac, "solver": solver,
-     "compile": compile_times}[args.part](args)
+     "compile": compile_times}[args.tool](args)
 
 
 if __name__ == "__main__":

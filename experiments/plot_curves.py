@@ -7,25 +7,20 @@ one standard deviation across seeds. Writes ``curves.png`` into the run director
 from __future__ import annotations
 
 import argparse
-import csv
-from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 
+from ctjax.logs import load_run
+
 
 def curves(run_dir: Path) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """``variant -> (steps, mean over seeds, std over seeds)`` from ``eval.csv``."""
-    returns = defaultdict(lambda: defaultdict(list))
-    with (run_dir / "eval.csv").open(newline="") as file:
-        for row in csv.DictReader(file):
-            returns[row["variant"]][int(row["step"])].append(float(row["return_mean"]))
+    """``variant -> (steps, mean over seeds, std over seeds)`` of the run's evaluations."""
     out = {}
-    for variant, by_step in returns.items():
+    for variant, by_step in load_run(run_dir).evals.items():
         steps = np.array(sorted(by_step))
-        values = [np.array(by_step[s]) for s in steps]
-        out[variant] = (steps, np.array([v.mean() for v in values]),
-                        np.array([v.std() for v in values]))
+        out[variant] = (steps, np.array([by_step[s].mean() for s in steps]),
+                        np.array([by_step[s].std() for s in steps]))
     return out
 
 

@@ -24,11 +24,11 @@ import numpy as np
 from bench import _built, provenance, solver_setting
 from ctjax import checkpoint, devices
 from ctjax.config import parse
-from ctjax.settings import Program
+from ctjax.settings import ProgramConfig
 from ctjax.members import expand
 
 
-def evaluate_under(run_dir: Path, cfg: Program, seed: int, setting: tuple[int, int],
+def evaluate_under(run_dir: Path, cfg: ProgramConfig, seed: int, setting: tuple[int, int],
                    episodes: int) -> dict:
     """The returns ``[members, episodes]`` of the newest checkpoint of ``run_dir`` (whose
     config is ``cfg``) under ``setting``, with its step and members."""

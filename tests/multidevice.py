@@ -15,7 +15,6 @@ import jax
 import numpy as np
 
 from ctjax import config, programs, runner
-from ctjax.members import expand
 from ctjax.train import main as train
 from tests.conftest import TINY, TOY, override, toy_run
 
@@ -24,9 +23,8 @@ def initial_states_identical(argv: list[str]) -> bool:
     states = []
     for count in (1, 4):
         cfg = config.parse([*argv, f"devices={count}"])
-        members = expand(cfg.program, cfg.run.seed)
-        trainer, sharding, _ = runner._programs(cfg.program, len(members), TOY)
-        params, _ = programs.placed(trainer, members, sharding)
+        trainer, _ = runner._programs(cfg.program, TOY)
+        _, sharding, params, _ = programs.build(trainer, cfg.program, cfg.run.seed)
         state = programs.lowered_program(trainer, ("init", None), None, params, sharding).compile()(
             params)
         assert len(state.buffer.size.sharding.device_set) == count

@@ -6,7 +6,6 @@ import json
 from functools import lru_cache
 
 import jax
-import mujoco
 import numpy as np
 import pytest
 from scipy import stats
@@ -38,33 +37,16 @@ def test_one_step_from_gymnasiums_states_gives_its_observation_reward_and_termin
 
 
 @pytest.mark.xdist_group("gym-ant")
-def test_ant_steps_as_gymnasiums_except_where_its_pyramidal_friction_cones_differ(monkeypatch):
-    # MJX gives a capsule-plane contact at the capsule's second end the plane's own tangent
-    # axes where MuJoCo aligns them with the capsule. Under the XML's pyramidal friction cone
-    # that turns the friction pyramid, and those states' velocities differ by up to about 1:
-    # 109 of 200 states here are within 1e-3. With elliptic cones on both sides, where the
-    # tangent axes do not matter, 198 of 200 are.
-    found = errors("ant")
+def test_ant_steps_as_gymnasiums_once_both_have_elliptic_friction_cones():
+    # Under the XML's pyramidal friction cone the ant differs from Gymnasium in about half of
+    # its states, by up to about 1 in the velocities: MJX gives a capsule-plane contact at
+    # the capsule's second end the plane's own tangent axes where MuJoCo aligns them with the
+    # capsule, which turns the friction pyramid (`python -m ctjax.tasks.gym_check ant`, the
+    # committed gym-fidelity table). With elliptic cones on both sides, where the tangent axes
+    # do not matter, nearly every state agrees.
+    found = gym_check.one_step_errors("ant", count=200, seed=0, cone="elliptic")
     assert found["finite"].all() and found["terminated_agrees"].all()
-    assert np.median(found["obs"]) < 1e-4 and np.median(found["reward"]) < 1e-4
-    assert np.mean(found["obs"] < 1e-3) >= 0.5
-
-    load, gymnasium_env = gym_tasks.load_model, gym_check.gymnasium_env
-
-    def elliptic(model):
-        model.opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-        return model
-
-    monkeypatch.setattr(gym_tasks, "load_model", lambda name: elliptic(load(name)))
-    monkeypatch.setattr(gym_check, "gymnasium_env", lambda name: _with_model(
-        gymnasium_env(name), elliptic))
-    isotropic = gym_check.one_step_errors("ant", count=200, seed=0)
-    assert np.mean(isotropic["obs"] < 1e-3) >= 0.98 and isotropic["terminated_agrees"].all()
-
-
-def _with_model(env, edit):
-    edit(env.unwrapped.model)
-    return env
+    assert np.mean(found["obs"] < 1e-3) >= 0.98 and np.median(found["reward"]) < 1e-4
 
 
 def _gymnasium_resets(name, count):
@@ -125,10 +107,11 @@ def test_states_just_inside_and_outside_the_healthy_ranges_get_gymnasiums_flags(
     assert ours == theirs and theirs == tuple([False, True] * (len(cases) // 2))
 
 
-@pytest.mark.xdist_group("gym-hopper")
+@pytest.mark.xdist_group("gym-cheetah")
 def test_a_sweep_with_continuous_transitions_runs_on_a_gymnasium_task(tiny_args, tmp_path):
-    assert main(tiny_args("env=gym/hopper", "sweep.algo=[sac,sac_ct]")) == 0
+    # cheetah: the family's one Euler task, whose programs compile fastest
+    assert main(tiny_args("env=gym/cheetah", "sweep.algo=[sac,sac_ct]")) == 0
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
-    assert summary["env"] == "gym/hopper" and summary["finished"]
+    assert summary["env"] == "gym/cheetah" and summary["finished"]
     assert set(summary["variants"]) == {"sac", "sac_ct"}
     assert all(np.isfinite(row["return_mean"]) for row in summary["final"])

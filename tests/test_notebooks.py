@@ -10,7 +10,12 @@ from nbclient import NotebookClient
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 
 
-@pytest.mark.parametrize("mode", ["load", "smoke"])
+# The smoke runs share a worker: the second finds the hopper SAC program the first compiled
+# in ctjax's compilation cache.
+MODES = ["load", pytest.param("smoke", marks=pytest.mark.xdist_group("notebook-smoke"))]
+
+
+@pytest.mark.parametrize("mode", MODES)
 @pytest.mark.parametrize("name", ["table1.ipynb", "ablations.ipynb"])
 def test_notebook_runs_and_shows_the_table_and_figures(name, mode, monkeypatch):
     monkeypatch.setenv("CTJAX_NOTEBOOK_MODE", mode)

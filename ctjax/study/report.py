@@ -296,8 +296,9 @@ def effect_changes(runs: dict[str, RunLogs], pairs: list[tuple[str, str, str]], 
                 second_effect = _difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b))
                 change = _difference_cell((a.mean() - b.mean()) - (c.mean() - d.mean()),
                                           *difference_of_effects_ci(a, b, c, d))
-                out.append(f"| {shown.replace('-', '/')}{env} | {NAMES[learner]} | {first_effect} | "
-                           f"{second_effect} | {change} | {largest_distance(one, treated):.4f} | "
+                out.append(f"| {shown.replace('-', '/')}{env} | {NAMES[learner]} | "
+                           f"{first_effect} | {second_effect} | {change} | "
+                           f"{largest_distance(one, treated):.4f} | "
                            f"{largest_distance(two, treated):.4f} |")
     return "\n".join(out + ["", note]) + "\n"
 

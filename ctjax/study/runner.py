@@ -36,7 +36,7 @@ from typing import Callable
 from tqdm import tqdm
 
 from ctjax.config import parse
-from ctjax.settings import Program
+from ctjax.settings import ProgramConfig
 from ctjax.study import mps
 from ctjax.study import plan as study
 
@@ -95,7 +95,7 @@ class Worker:
         return "cpu-or-default" if self.gpu is None else f"gpu{self.gpu}"
 
 
-def default_workers(programs: list[Program], gpus: int, card: int | None) -> int:
+def default_workers(programs: list[ProgramConfig], gpus: int, card: int | None) -> int:
     """Processes per card: as many as the programs' replay buffers leave room for in
     ``CARD_SHARE`` of a card of ``card`` bytes, at most one per program per card and
     :data:`MAX_WORKERS`; 1 without a GPU."""
@@ -125,13 +125,13 @@ def command(out: Path, run: study.StudyRun, state: str, time_limit: float | None
     return [sys.executable, "-m", "ctjax.train", *args]
 
 
-def longest_first(planned: list[study.StudyRun], programs: list[Program],
+def longest_first(planned: list[study.StudyRun], programs: list[ProgramConfig],
                   backend: str) -> list[study.StudyRun]:
     """``planned`` (whose parsed programs are ``programs``) by expected learning time, longest
     first, each under the physics its ``physics.impl`` takes on ``backend`` (gpu or cpu)."""
     from ctjax.tasks import physics
 
-    def cost(pair: tuple[study.StudyRun, Program]) -> float:
+    def cost(pair: tuple[study.StudyRun, ProgramConfig]) -> float:
         run, program = pair
         try:
             impl = physics.resolve(program.physics.impl, run.env, backend)
@@ -257,7 +257,7 @@ def _record(out: Path, started_at: str, makespan_s: float, workers: list[Worker]
     path.write_text(json.dumps(calls, indent=2) + "\n")
 
 
-def _fraction(out: Path, run: study.StudyRun, program: Program) -> float:
+def _fraction(out: Path, run: study.StudyRun, program: ProgramConfig) -> float:
     if study.status(out / run.name) == "done":
         return 1.0
     return min(study.progress(out / run.name) / program.steps, 1.0)

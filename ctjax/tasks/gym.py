@@ -151,10 +151,12 @@ def reward_and_termination(task: Task, before_x, after_x, dt: float, action, qpo
 
 
 def make_env(name: str, iterations: int | None = None, ls_iterations: int | None = None,
-             episode_length: int = 1000, impl: str = "jax", worlds: int = 1) -> Env:
+             episode_length: int = 1000, impl: str = "jax", worlds: int = 1,
+             model: mujoco.MjModel | None = None) -> Env:
     """Gymnasium's v4 task ``name`` (hopper, walker, ant, cheetah) on MJX's ``impl``
-    (``jax`` or ``warp``), sized for ``worlds`` envs stepped together."""
-    task, model = TASKS[name], load_model(name)
+    (``jax`` or ``warp``), sized for ``worlds`` envs stepped together; ``model`` replaces
+    Gymnasium's XML model of the task (an edited copy of :func:`load_model`'s, say)."""
+    task, model = TASKS[name], model or load_model(name)
     if iterations is not None:
         model.opt.iterations = iterations
     if ls_iterations is not None:

@@ -11,28 +11,36 @@ import warnings
 
 import jax
 import jax.numpy as jnp
+import mujoco
 import numpy as np
 
 from ctjax.tasks import physics
-from ctjax.tasks.gym import TASKS, GymPhysics, make_env
+from ctjax.tasks.gym import TASKS, GymPhysics, load_model, make_env
 from ctjax.tasks.interface import EnvState
 
 GYMNASIUM_IDS = {"hopper": "Hopper-v4", "walker": "Walker2d-v4", "ant": "Ant-v4",
                  "cheetah": "HalfCheetah-v4"}
 
 
-def gymnasium_env(name: str):
+CONES = {"xml": None, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}  # the models' own: pyramidal
+
+
+def gymnasium_env(name: str, cone: str = "xml"):
+    """Gymnasium's task ``name``, its model's friction cone set to ``cone`` (:data:`CONES`)."""
     import gymnasium
 
     with warnings.catch_warnings():  # v4 is what the paper's tasks are; v5 changed them
         warnings.simplefilter("ignore")
-        return gymnasium.make(GYMNASIUM_IDS[name])
+        env = gymnasium.make(GYMNASIUM_IDS[name])
+    if CONES[cone] is not None:
+        env.unwrapped.model.opt.cone = CONES[cone]
+    return env
 
 
-def trajectory(name: str, count: int, seed: int = 0) -> dict[str, np.ndarray]:
+def trajectory(name: str, count: int, seed: int = 0, cone: str = "xml") -> dict[str, np.ndarray]:
     """``count`` transitions of Gymnasium's task under uniformly random actions (reset where an
     episode ends): the MuJoCo state before each step, the action, and what the step returned."""
-    env = gymnasium_env(name)
+    env = gymnasium_env(name, cone)
     model, data = env.unwrapped.model, env.unwrapped.data
     body = TASKS[name].forward_body
     body = model.body(body).id if body else None
@@ -72,12 +80,15 @@ def states_of(rows: dict[str, np.ndarray], obs_size: int, t: int = 0) -> EnvStat
 
 
 def one_step_errors(name: str, count: int = 200, seed: int = 0, iterations=None,
-                    ls_iterations=None, impl: str = "jax") -> dict:
+                    ls_iterations=None, impl: str = "jax", cone: str = "xml") -> dict:
     """Each state's error of ctjax's next observation (max over its entries) and reward, and
-    whether ``terminated`` agrees, against Gymnasium's; ``overflow``: whether the step ran out
-    of MuJoCo Warp's capacity."""
-    rows = trajectory(name, count, seed)
-    env = make_env(name, iterations, ls_iterations, impl=impl, worlds=count)
+    whether ``terminated`` agrees, against Gymnasium's, both with the friction ``cone`` of
+    :data:`CONES`; ``overflow``: whether the step ran out of MuJoCo Warp's capacity."""
+    rows = trajectory(name, count, seed, cone)
+    model = load_model(name)
+    if CONES[cone] is not None:
+        model.opt.cone = CONES[cone]
+    env = make_env(name, iterations, ls_iterations, impl=impl, worlds=count, model=model)
     states = states_of(rows, env.obs_size)
     out_state, out = jax.jit(jax.vmap(env.advance))(states,
                                                     jnp.asarray(rows["action"], jnp.float32))
@@ -101,9 +112,11 @@ def summary(errors: dict) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """``python -m ctjax.tasks.gym_check [--count N] [--impl auto|jax|warp] [--out FILE]
-    [NAME ...]``: the one-step errors of each task (default: all four) as a table, and as
-    JSON rows in ``--out``."""
+    """``python -m ctjax.tasks.gym_check [--count N] [--impl auto|jax|warp] [--cone
+    xml|elliptic] [--out FILE] [NAME ...]``: the one-step errors of each task (default: all
+    four) as a table, and as JSON rows in ``--out``. ``--cone elliptic`` gives both sides
+    elliptic friction cones, where the ant's pyramidal-cone difference (a capsule's contact
+    frame) does not arise."""
     import argparse
     import datetime
     import json
@@ -113,6 +126,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("names", nargs="*", default=list(TASKS))
     parser.add_argument("--count", type=int, default=1000)
     parser.add_argument("--impl", default="auto", choices=physics.IMPLS)
+    parser.add_argument("--cone", default="xml", choices=tuple(CONES))
     parser.add_argument("--out", default=None)
     args = parser.parse_args(argv)
     rows = []
@@ -120,8 +134,8 @@ def main(argv: list[str] | None = None) -> None:
           "terminated disagrees | overflows |\n| --- | --- | --- | --- | --- | --- | --- | --- |")
     for name in args.names:
         impl = physics.resolve(args.impl, f"gym/{name}")
-        row = {"task": f"gym/{name}", "states": args.count,
-               "impl": impl, **summary(one_step_errors(name, args.count, impl=impl))}
+        row = {"task": f"gym/{name}", "states": args.count, "impl": impl, "cone": args.cone,
+               **summary(one_step_errors(name, args.count, impl=impl, cone=args.cone))}
         rows.append(row)
         print(f"| {row['task']} | {args.count} | {row['obs_error_max']:.2e} | "
               f"{row['obs_error_median']:.2e} | {row['reward_error_max']:.2e} | "
