@@ -58,20 +58,20 @@ def scalar(value) -> float | int:
 
 
 def log_segment(train_log: Table, eval_log: Table, who: list[dict], phase: str, end: int,
-                metrics: dict) -> float | None:
+                metrics: dict) -> tuple[list[dict], list[dict]]:
     """Writes the rows of one segment ending at step ``end``, from its fetched ``metrics``
-    (each [members, ...]; ``who`` names the members); returns the mean evaluation return of
-    all members, or None for a segment without an evaluation."""
-    train_log.write([{**w, "phase": phase, **{k: scalar(v[i]) for k, v in metrics.items()
-                                              if k != "eval_returns"}}
-                     for i, w in enumerate(who)])
+    (each [members, ...]; ``who`` names the members), and returns them: ``(train rows,
+    evaluation rows)``, the second empty for a segment without an evaluation."""
+    train_rows = [{**w, "phase": phase, **{k: scalar(v[i]) for k, v in metrics.items()
+                                           if k != "eval_returns"}} for i, w in enumerate(who)]
+    train_log.write(train_rows)
+    eval_rows = []
     if "eval_returns" in metrics:
         returns = np.asarray(metrics["eval_returns"])
-        eval_log.write([{"step": end, **w, "return_mean": scalar(returns[i].mean()),
-                         "return_std": scalar(returns[i].std())}
-                        for i, w in enumerate(who)])
-        return float(returns.mean())
-    return None
+        eval_rows = [{"step": end, **w, "return_mean": scalar(returns[i].mean()),
+                      "return_std": scalar(returns[i].std())} for i, w in enumerate(who)]
+        eval_log.write(eval_rows)
+    return train_rows, eval_rows
 
 
 @dataclass(frozen=True)

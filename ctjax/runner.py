@@ -34,7 +34,7 @@ from typing import Any, Callable
 import jax
 import numpy as np
 
-from ctjax import checkpoint, devices, programs
+from ctjax import checkpoint, devices, programs, tracking
 from ctjax import config as configuration
 from ctjax.config import Config, ConfigError
 from ctjax.logs import EVAL_COLUMNS, TRAIN_COLUMNS, Table, log_segment
@@ -164,15 +164,19 @@ def loop(prepared: Prepared, progress: Progress, should_stop: Callable[[], str |
         _ready(metrics)
         metrics = devices.fetch(metrics)
         eval_overflow += int(np.sum(metrics.get("eval_overflow", 0)))
-        run_s += time.perf_counter() - started - (compiling.waited_s - waited)
         if compiling.done and not was_done:
             progress(step, {"event": "compiled", "compile_s": compiling.compile_s,
                             "compile_wait_s": compiling.waited_s})
-        eval_return = log_segment(prepared.train_log, prepared.eval_log, who, phase, end,
-                                  metrics)
+        seconds = time.perf_counter() - started - (compiling.waited_s - waited)
+        train_rows, eval_rows = log_segment(prepared.train_log, prepared.eval_log, who, phase,
+                                            end, metrics)
+        eval_return = (float(np.mean([r["return_mean"] for r in eval_rows])) if eval_rows
+                       else None)
         step = end
+        run_s += seconds
         progress(end, {"event": "segment", "phase": phase, "length": length,
-                       "members": len(who), "eval_return": eval_return})
+                       "members": len(who), "eval_return": eval_return, "seconds": seconds,
+                       "train_rows": train_rows, "eval_rows": eval_rows})
         now = time.monotonic()
         stopped = None
         if end < program.steps:
@@ -226,8 +230,9 @@ def run(config: Config, progress: Progress | None = None,
     directory; ``summary.json`` there says whether it finished (``finished``) or where and why
     it stopped (``step``, ``stopped``). ``env`` (a :class:`ctjax.tasks.interface.Env`) replaces
     the task that ``config`` names: a task of one's own, or a test's toy."""
-    progress = progress or (lambda step, info: None)
+    tracking.require(config.run.log.wandb)
     prepared = prepare(config, env)
+    progress = _with_tracking(progress or (lambda step, info: None), prepared)
     progress(prepared.start, {"event": "start", "members": len(prepared.members),
                               "steps": config.program.steps, "out": prepared.out.absolute(),
                               "compiling": prepared.compiling.missing})
@@ -235,6 +240,21 @@ def run(config: Config, progress: Progress | None = None,
     summary = finish(prepared, outcome)
     progress(outcome["step"], {"event": "end", "summary": summary, **outcome})
     return prepared.out
+
+
+def _with_tracking(progress: Progress, prepared: Prepared) -> Progress:
+    """``progress``, and the run's trackers (``log.*``) fed from the same events."""
+    log = prepared.config.run.log
+    trackers = []
+    if prepared.writes and log.tensorboard:
+        trackers.append(tracking.TensorBoard(prepared.out / "tensorboard"))
+    if prepared.writes and log.wandb:
+        trackers.append(tracking.WandB(log.wandb, prepared.out,
+                                       configuration.flatten(prepared.config)))
+    if not trackers:
+        return progress
+    tracked = tracking.listener(trackers)
+    return lambda step, info: (progress(step, info), tracked(step, info))
 
 
 def _summary(program, members, out, health, timing) -> dict:

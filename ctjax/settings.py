@@ -137,6 +137,14 @@ class CheckpointConfig:
 
 
 @dataclass(frozen=True)
+class LogConfig:
+    tensorboard: bool = option(False, "also write TensorBoard event files, per variant, under "
+                               "RUN_DIR/tensorboard/")
+    wandb: str | None = option(None, "also log to this Weights & Biases project (pip install "
+                               "-e '.[wandb]'; WANDB_MODE=offline logs offline)")
+
+
+@dataclass(frozen=True)
 class Variant:
     """One variant of the members: its label (``sac_ct[ct.tolerance=0.05]``), its algo, and
     the c.t. settings it trains with (the run's, with the label's own on top)."""
@@ -191,6 +199,7 @@ class RunConfig:
     out: str | None = option(None, "run directory (new or empty); none: "
                              "runs/<env>-<algo>-<time> (a sweep: <env>-<N>-variants-<time>)")
     checkpoint: CheckpointConfig = option(CheckpointConfig, "")
+    log: LogConfig = option(LogConfig, "")
     resume: str | None = option(None, "a run directory to continue from its newest checkpoint")
     stop_after: int | None = option(None, "checkpoint and stop at the first chunk end at or "
                                     "after this many env steps", POSITIVE)
