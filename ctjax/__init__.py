@@ -8,8 +8,9 @@ tasks, many seeds and variants in one compiled JAX program.
     logs = ctjax.load_run(run_dir)          # eval.csv and train.csv as arrays
     print(logs.scores("sac_ct"))            # each seed's return at the end of the run
 
-``ctjax.run(cfg, progress)`` reports progress through ``progress(step, info)`` (see
-:mod:`ctjax.runner`); the command line, ``python -m ctjax.train``, is a thin shell around it.
+``ctjax.run(cfg)`` prints its progress as the command line does (:mod:`ctjax.console`);
+``ctjax.run(cfg, progress)`` reports it through ``progress(step, info)`` instead (see
+:mod:`ctjax.runner`). The command line, ``python -m ctjax.train``, is a thin shell around it.
 """
 
 from ctjax.config import Config
@@ -23,7 +24,7 @@ def __getattr__(name: str):
     """``run``, ``load_run`` and ``RunLogs`` import JAX and numpy on first use, so that a
     command's ``--help`` and its one-line errors come before that cost."""
     if name == "run":
-        from ctjax.runner import run
+        from ctjax.console import run
 
         return run
     if name in ("load_run", "RunLogs"):

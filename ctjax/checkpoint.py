@@ -72,7 +72,8 @@ def restore(run_dir: Path, like: Any, expected: dict) -> tuple[Any, dict]:
     step = latest(run_dir)
     if step is None:
         raise CheckpointError(f"resume={str(run_dir)!r} has no complete checkpoint under "
-                          "checkpoints/; nothing to resume")
+                              "checkpoints/ (it stopped before its first); allowed: delete it "
+                              f"(rm -r {run_dir}) and start the run again")
     with _manager(run_dir) as manager:
         try:
             meta = manager.restore(step, args=ocp.args.Composite(

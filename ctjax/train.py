@@ -11,14 +11,11 @@ from __future__ import annotations
 import signal
 import sys
 import time
-from pathlib import Path
-
-from tqdm import tqdm
 
 from ctjax import config as configuration
 from ctjax.config import Config
+from ctjax.console import Console
 from ctjax.errors import UserError
-from ctjax.overrides import as_override
 from ctjax.settings import SWEEPABLE
 
 EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
@@ -45,86 +42,13 @@ def usage() -> str:
     return "\n".join(lines)
 
 
-class Console:
-    """Progress on the terminal: a line per stage, and for the learning phase a bar of
-    member-steps whose rate and ETA count learning only (not the warm-up or compiling)."""
-
-    def __init__(self, config: Config, enabled: bool = True):
-        self.config, self.enabled, self.bar, self.members = config, enabled, None, 1
-
-    def __call__(self, step: int, info: dict) -> None:
-        event = info["event"]
-        if not self.enabled:
-            return
-        if event == "start":
-            self.members = info["members"]
-            program = self.config.program
-            variants = len(program.variants)
-            print(f"ctjax: {program.env}, {_count(info['members'], 'member')} ("
-                  f"{_count(variants, 'variant')} x {_count(program.seeds, 'seed')}), "
-                  f"{program.steps} steps each")
-            changed = configuration.changed(self.config)
-            changed.pop("out", None)
-            if variants > 1:  # the variants name their algos
-                changed.pop("algo", None)
-            elif changed.get("variants") == [program.algo]:
-                changed.pop("variants")
-            if changed:
-                print("ctjax: settings other than the defaults: " + " ".join(
-                    as_override(k, v) for k, v in changed.items()))
-            if info["compiling"]:
-                names = ", ".join(_program_name(key) for key in info["compiling"])
-                print(f"ctjax: compiling {names}; each phase starts once its program is ready")
-            print(f"ctjax: writing to {info['out']} (every setting: config.json there)",
-                  flush=True)
-        elif event == "learning":
-            total = self.members * self.config.program.steps
-            self.bar = tqdm(total=total, initial=self.members * step, unit="member-step",
-                            unit_scale=True, dynamic_ncols=True)
-        elif event == "compiled":
-            write = self.bar.write if self.bar else print
-            write(f"ctjax: compiled in {info['compile_s']:.1f} s, of which the run waited "
-                  f"{info['compile_wait_s']:.1f} s")
-        elif event == "segment" and info["phase"] == "warmup":
-            print(f"ctjax: warm-up of {info['length']} random steps done", flush=True)
-        elif event == "segment" and self.bar is not None:
-            if info["eval_return"] is not None:
-                self.bar.set_postfix(eval_return=f"{info['eval_return']:.1f}", refresh=False)
-            self.bar.update(self.members * info["length"])
-        elif event == "end":
-            if self.bar is not None:
-                self.bar.close()
-            out = self.config.run.out
-            summary = info["summary"]
-            if info["stopped"]:
-                print(f"ctjax: stopped at step {step} ({info['stopped']}); continue with: "
-                      f"python -m ctjax.train resume={Path(out).absolute()}")
-            elif summary is not None:
-                timing, overflow = summary["timing"], summary["overflow"]
-                print(f"ctjax: {summary['members']} members x {summary['steps']} steps, "
-                      f"{summary['physics']['impl']} physics, compile {timing['compile_s']:.1f} s "
-                      f"(waited {timing['compile_wait_s']:.1f} s), "
-                      f"{timing['member_steps_per_s']:.0f} member-steps/s, physics overflows "
-                      f"{overflow['train_steps']} (evaluation {overflow['eval_steps']}); "
-                      f"wrote {out}")
-
-
-def _count(number: int, noun: str) -> str:
-    return f"{number} {noun}{'s' * (number != 1)}"
-
-
-def _program_name(key: tuple) -> str:
-    phase, length = key
-    return phase if length is None else f"{phase} ({length} steps)"
-
-
 class Interrupts:
     """SIGINT and SIGTERM ask the run to stop at its next segment end; a second one stops the
     process at once (the default action is restored)."""
 
-    def __init__(self):
+    def __init__(self, segment_steps: int):
         self.received: int | None = None
-        self.at = 0.0
+        self.at, self.segment_steps = 0.0, segment_steps
 
     def __enter__(self):
         self._previous = {s: signal.signal(s, self._handle) for s in EXIT_CODES}
@@ -139,7 +63,9 @@ class Interrupts:
         for other in EXIT_CODES:
             signal.signal(other, signal.SIG_DFL)
         print(f"\nctjax: {signal.Signals(number).name} received: checkpointing at the end of "
-              "this segment; press Ctrl-C again to stop at once", file=sys.stderr, flush=True)
+              f"this segment (at most {self.segment_steps} env steps away, a few seconds to a "
+              "few minutes); press Ctrl-C again to stop at once, keeping the last checkpoint",
+              file=sys.stderr, flush=True)
 
     def reason(self) -> str | None:
         return signal.Signals(self.received).name if self.received else None
@@ -156,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
 
         devices.join_hosts()
         runner.use_compilation_cache()
-        with Interrupts() as interrupts:
+        with Interrupts(max(config.program.eval.every, config.program.train.warmup)) as interrupts:
             console = Console(config, enabled=devices.is_first_process())
             runner.run(config, console, interrupts.reason)
     except UserError as error:

@@ -37,9 +37,8 @@ def test_the_readme_example_trains_and_loads_each_seeds_score(tmp_path, monkeypa
 def test_importing_the_package_loads_no_jax_until_a_run_needs_it():
     """A notebook or a report reads logs and parses configs without JAX starting up."""
     code = ("import sys, ctjax; ctjax.Config.parse(['env=ant', 'out=x']); ctjax.load_run; "
-            "assert not any(m == 'jax' or m.startswith('jax.') for m in sys.modules), "
-            "sorted(m for m in sys.modules if m.startswith('jax'))[:5]; ctjax.run; "
-            "assert 'jax' in sys.modules")
+            "assert callable(ctjax.run); assert not any(m == 'jax' or m.startswith('jax.') "
+            "for m in sys.modules), sorted(m for m in sys.modules if m.startswith('jax'))[:5]")
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     with pytest.raises(ctjax.ConfigError, match="unknown key"):
         ctjax.Config.parse(["envv=hopper"])

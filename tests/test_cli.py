@@ -10,6 +10,7 @@ import pytest
 
 from ctjax import config, overrides, settings
 from ctjax.logs import EVAL_COLUMNS, TRAIN_COLUMNS
+from ctjax.console import eval_returns
 from ctjax.train import main
 
 
@@ -145,3 +146,9 @@ def test_a_key_given_twice_is_a_one_line_error_that_writes_nothing(tmp_path, cap
 def test_a_sweep_s_default_run_directory_names_its_variant_count():
     assert config.parse(["sweep.algo=[sac,sac_ct]"]).run.out.startswith("runs/hopper-2-variants-")
     assert config.parse(["algo=td3"]).run.out.startswith("runs/hopper-td3-")
+
+
+def test_the_bar_shows_each_variants_evaluation_return_apart():
+    rows = [{"variant": "sac", "return_mean": 10.0}, {"variant": "sac", "return_mean": 21.0},
+            {"variant": "sac_ct", "return_mean": 5.0}]
+    assert eval_returns(rows) == "eval return sac=16 sac_ct=5"

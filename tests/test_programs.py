@@ -6,7 +6,7 @@ import threading
 import pytest
 
 from ctjax import config, programs
-from ctjax.train import Console
+from ctjax.console import Console
 from tests.conftest import toy_run
 
 

@@ -1,0 +1,103 @@
+"""Progress on the terminal, for the command line and for ``ctjax.run``: a line per stage of a
+run, and a bar of member-steps through the learning phase with each variant's evaluation
+return (:class:`Console`, a progress callback of :func:`ctjax.runner.run`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from tqdm import tqdm
+
+from ctjax import config as configuration
+from ctjax.config import Config
+from ctjax.overrides import as_override
+
+
+def run(config: Config, progress=None, **kwargs) -> Path:
+    """``ctjax.run``: :func:`ctjax.runner.run` with a :class:`Console` as the progress unless
+    another ``progress(step, info)`` is given (``lambda step, info: None`` is silent)."""
+    from ctjax import runner  # JAX: on first use
+
+    return runner.run(config, progress or Console(config), **kwargs)
+
+
+class Console:
+    """Progress on the terminal: a line per stage, and for the learning phase a bar of
+    member-steps whose rate and ETA count learning only (not the warm-up or compiling)."""
+
+    def __init__(self, config: Config, enabled: bool = True):
+        self.config, self.enabled, self.bar, self.members = config, enabled, None, 1
+
+    def __call__(self, step: int, info: dict) -> None:
+        event = info["event"]
+        if not self.enabled:
+            return
+        if event == "start":
+            self.members = info["members"]
+            program = self.config.program
+            variants = len(program.variants)
+            print(f"ctjax: {program.env}, {_count(info['members'], 'member')} ("
+                  f"{_count(variants, 'variant')} x {_count(program.seeds, 'seed')}), "
+                  f"{program.steps} steps each")
+            changed = configuration.changed(self.config)
+            changed.pop("out", None)
+            if variants > 1:  # the variants name their algos
+                changed.pop("algo", None)
+            elif changed.get("variants") == [program.algo]:
+                changed.pop("variants")
+            if changed:
+                print("ctjax: settings other than the defaults: " + " ".join(
+                    as_override(k, v) for k, v in changed.items()))
+            if info["compiling"]:
+                names = ", ".join(_program_name(key) for key in info["compiling"])
+                print(f"ctjax: compiling {names}; each phase starts once its program is ready")
+            print(f"ctjax: writing to {info['out']} (every setting: config.json there)",
+                  flush=True)
+        elif event == "learning":
+            total = self.members * self.config.program.steps
+            self.bar = tqdm(total=total, initial=self.members * step, unit="member-step",
+                            unit_scale=True, dynamic_ncols=True)
+        elif event == "compiled":
+            write = self.bar.write if self.bar else print
+            write(f"ctjax: compiled in {info['compile_s']:.1f} s, of which the run waited "
+                  f"{info['compile_wait_s']:.1f} s")
+        elif event == "segment" and info["phase"] == "warmup":
+            print(f"ctjax: warm-up of {info['length']} random steps done", flush=True)
+        elif event == "segment" and self.bar is not None:
+            if info["eval_rows"]:
+                self.bar.set_postfix_str(eval_returns(info["eval_rows"]), refresh=False)
+            self.bar.update(self.members * info["length"])
+        elif event == "end":
+            if self.bar is not None:
+                self.bar.close()
+            out = self.config.run.out
+            summary = info["summary"]
+            if info["stopped"]:
+                print(f"ctjax: stopped at step {step} ({info['stopped']}); continue with: "
+                      f"python -m ctjax.train resume={Path(out).absolute()}")
+            elif summary is not None:
+                timing, overflow = summary["timing"], summary["overflow"]
+                print(f"ctjax: {summary['members']} members x {summary['steps']} steps, "
+                      f"{summary['physics']['impl']} physics, compile {timing['compile_s']:.1f} s "
+                      f"(waited {timing['compile_wait_s']:.1f} s), "
+                      f"{timing['member_steps_per_s']:.0f} member-steps/s, physics overflows "
+                      f"{overflow['train_steps']} (evaluation {overflow['eval_steps']}); "
+                      f"wrote {out}")
+
+
+def eval_returns(rows: list[dict]) -> str:
+    """``eval return sac=812 sac_ct=1034``: each variant's mean over its seeds."""
+    by_variant: dict[str, list[float]] = {}
+    for row in rows:
+        by_variant.setdefault(row["variant"], []).append(row["return_mean"])
+    return "eval return " + " ".join(f"{variant}={sum(v) / len(v):.0f}"
+                                     for variant, v in by_variant.items())
+
+
+def _count(number: int, noun: str) -> str:
+    return f"{number} {noun}{'s' * (number != 1)}"
+
+
+def _program_name(key: tuple) -> str:
+    phase, length = key
+    return phase if length is None else f"{phase} ({length} steps)"
