@@ -28,7 +28,7 @@ from ctjax.overrides import (LEAVES, PROGRAM_LEAVES, RUN_LEAVES, as_override, fo
                              variant_label)
 from ctjax.schedule import schedule
 from ctjax.settings import (CHOICES, ENV_ALIASES, SWEEPABLE, ProgramConfig, RunConfig,
-                            Variant, broken_rule, env_file_name, get, leaves, replace)
+                            Variant, broken_rule, build, env_file_name, get)
 from ctjax.tasks.solver import SOLVER_DEFAULTS
 
 
@@ -65,15 +65,6 @@ def _resolve_variants(values: dict, sweep: dict, listed: list[str] | None) -> tu
         algo = chosen.pop("algo", values.get("algo", ProgramConfig.algo))
         labels.append(variant_label(algo, chosen))
     return tuple(labels)
-
-
-def _build(cls, values: dict):
-    """``cls()`` with the values of ``values`` whose dotted keys are its settings."""
-    built = cls()
-    for leaf in leaves(cls):
-        if leaf.key in values:
-            built = replace(built, leaf.key, values[leaf.key])
-    return built
 
 
 # Named sets of settings, given as protocol=NAME; keys given beside it win.
@@ -147,14 +138,14 @@ def _parse(argv: list[str]) -> Config:
         values["physics.iterations"] = default_iterations
     if values.get("physics.ls_iterations") is None:
         values["physics.ls_iterations"] = default_ls
-    program = _build(ProgramConfig, values)
+    program = build(ProgramConfig, values)
     variants = []
     for label in labels:
         algo, settings = parse_variant(label)
         ct = dataclasses.replace(program.ct, **{k.split(".")[1]: v for k, v in settings.items()})
         variants.append(Variant(label, algo, ct))
     program = dataclasses.replace(program, variants=tuple(variants))
-    config = Config(program=program, run=_build(RunConfig, values))
+    config = Config(program=program, run=build(RunConfig, values))
     validate(config)
     return config
 

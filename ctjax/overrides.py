@@ -8,8 +8,8 @@ import difflib
 import typing
 
 from ctjax.errors import ConfigError
-from ctjax.settings import (CHOICES, SWEEPABLE, ProgramConfig, RunConfig, broken_rule, leaves,
-                            replace)
+from ctjax.settings import (CHOICES, SWEEPABLE, ProgramConfig, RunConfig, broken_rule, build,
+                            leaves)
 
 PROGRAM_LEAVES = {leaf.key: leaf for leaf in leaves(ProgramConfig)}
 RUN_LEAVES = {leaf.key: leaf for leaf in leaves(RunConfig)}
@@ -63,11 +63,11 @@ def parse_settings(cls, given: dict[str, str], choices: dict | None = None):
     ``given`` parsed to its field's type; an unknown key, a bad value or a value that breaks
     its field's rule is a one-line ConfigError."""
     known = {leaf.key: leaf for leaf in leaves(cls)}
-    built = cls()
-    for key, text in given.items():
-        if key not in known:
-            raise ConfigError(f"unknown key {key!r}; allowed: {', '.join(known)}")
-        built = replace(built, key, parse_value(key, text, known, choices or {}))
+    unknown = next((key for key in given if key not in known), None)
+    if unknown is not None:
+        raise ConfigError(f"unknown key {unknown!r}; allowed: {', '.join(known)}")
+    built = build(cls, {key: parse_value(key, text, known, choices or {})
+                        for key, text in given.items()})
     broken = broken_rule(built)
     if broken is not None:
         raise ConfigError(broken)

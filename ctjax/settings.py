@@ -240,6 +240,15 @@ def replace(settings, key: str, value):
     return dataclasses.replace(settings, **{head: inner})
 
 
+def build(cls, values: dict):
+    """``cls()`` with the values of ``values`` whose dotted keys are its settings."""
+    built = cls()
+    for leaf in leaves(cls):
+        if leaf.key in values:
+            built = replace(built, leaf.key, values[leaf.key])
+    return built
+
+
 def broken_rule(settings, prefix: str = "") -> str | None:
     """The first value of ``settings`` that breaks its field's rule, as an error message."""
     for leaf in leaves(type(settings)):
