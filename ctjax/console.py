@@ -10,6 +10,7 @@ from tqdm import tqdm
 
 from ctjax import config as configuration
 from ctjax.config import Config
+from ctjax.logs import variant_means
 from ctjax.overrides import as_override
 
 
@@ -87,11 +88,8 @@ class Console:
 
 def eval_returns(rows: list[dict]) -> str:
     """``eval return sac=812 sac_ct=1034``: each variant's mean over its seeds."""
-    by_variant: dict[str, list[float]] = {}
-    for row in rows:
-        by_variant.setdefault(row["variant"], []).append(row["return_mean"])
-    return "eval return " + " ".join(f"{variant}={sum(v) / len(v):.0f}"
-                                     for variant, v in by_variant.items())
+    return "eval return " + " ".join(f"{variant}={mean:.0f}"
+                                     for variant, mean in variant_means(rows).items())
 
 
 def _count(number: int, noun: str) -> str:

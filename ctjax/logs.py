@@ -74,6 +74,14 @@ def log_segment(train_log: Table, eval_log: Table, who: list[dict], phase: str, 
     return train_rows, eval_rows
 
 
+def variant_means(eval_rows: list[dict]) -> dict[str, float]:
+    """Each variant's mean evaluation return over its seeds, from one evaluation's rows."""
+    returns: dict[str, list[float]] = {}
+    for row in eval_rows:
+        returns.setdefault(row["variant"], []).append(row["return_mean"])
+    return {variant: float(np.mean(values)) for variant, values in returns.items()}
+
+
 @dataclass(frozen=True)
 class RunLogs:
     """One study run's logs: evaluations, training rows and its config."""

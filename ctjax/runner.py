@@ -14,7 +14,8 @@ A run directory holds:
 :func:`run` runs it in three steps, :func:`prepare`, :func:`loop` and :func:`finish`, and
 reports progress through a callback, ``progress(step, info)``, where ``info["event"]`` is
 ``"start"``, ``"learning"`` (the first learning chunk is about to run), ``"segment"`` (one
-ended, with its ``phase``, ``length`` and mean ``eval_return`` when it evaluated),
+ended, with its ``phase``, ``length``, ``seconds``, its logged ``train_rows`` and
+``eval_rows``, and the mean ``eval_return`` of all members when it evaluated),
 ``"compiled"`` or ``"end"``. A run stops early at a checkpoint at the first segment end after
 ``stop_after`` env steps, after ``time_limit`` seconds, or when ``should_stop()`` names a
 reason (the command line's Ctrl-C).

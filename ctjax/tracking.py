@@ -21,7 +21,7 @@ from typing import Callable
 import numpy as np
 
 from ctjax.errors import ConfigError
-from ctjax.logs import NUMERIC_TRAIN_COLUMNS
+from ctjax.logs import NUMERIC_TRAIN_COLUMNS, variant_means
 
 Scalars = dict[str, dict[str, float]]  # variant -> tag -> value
 
@@ -32,13 +32,10 @@ def scalars(train_rows: list[dict], eval_rows: list[dict], members_per_s: float 
     ``eval/return/seed_K``, ``train/COLUMN`` (the mean over seeds), ``speed/member_steps_per_s``
     (under the variant ``run``)."""
     out: Scalars = defaultdict(dict)
-    by_variant = defaultdict(list)
+    for variant, mean in variant_means(eval_rows).items():
+        out[variant]["eval/return"] = mean
     for row in eval_rows:
-        by_variant[row["variant"]].append(row)
-    for variant, rows in by_variant.items():
-        out[variant]["eval/return"] = float(np.mean([r["return_mean"] for r in rows]))
-        for row in rows:
-            out[variant][f"eval/return/seed_{row['seed']}"] = float(row["return_mean"])
+        out[row["variant"]][f"eval/return/seed_{row['seed']}"] = float(row["return_mean"])
     columns = defaultdict(lambda: defaultdict(list))
     for row in train_rows:
         for column in NUMERIC_TRAIN_COLUMNS:
