@@ -16,7 +16,7 @@ from scipy import stats  # noqa: E402
 
 from ctjax.logs import RunLogs  # noqa: E402
 from ctjax.study import plan as study  # noqa: E402
-from ctjax.study.report import SEED, with_prefix  # noqa: E402
+from ctjax.study.report import SEED  # noqa: E402
 
 CURVE_RESAMPLES = 2000
 ABLATION_COLORS = ("tab:orange", "tab:green", "tab:red")
@@ -91,7 +91,7 @@ def ablation_curves(runs: dict[str, RunLogs], path: Path, family: str = "") -> N
 def temperature_curves(runs: dict[str, RunLogs], path: Path, family: str = "") -> None:
     """Beta (top) and the mean distance (bottom) over training per run of the task family
     ``family`` and tuned variant, the mean over seeds."""
-    names = list(with_prefix(runs, family)) or ["none"]
+    names = list(study.with_prefix(runs, family)) or ["none"]
     fig, axes = plt.subplots(2, len(names), squeeze=False, figsize=(4.5 * len(names), 6))
     for column, name in enumerate(names):
         logs = runs.get(name)

@@ -123,6 +123,12 @@ def prefix(name: str) -> str:
     return body[: len(body) - len(body.rsplit("-", 1)[-1])]
 
 
+def with_prefix(runs: dict, wanted: str) -> dict:
+    """The runs (by name) whose names have the protocol and family prefix ``wanted`` ("":
+    Brax's family under ctjax's protocol; :func:`prefix`)."""
+    return {name: logs for name, logs in runs.items() if prefix(name) == wanted}
+
+
 def title(prefix: str, env: str) -> str:
     """How a figure names ``env`` of the runs with name prefix ``prefix``: ``gym/hopper``, and
     another protocol than ctjax's after it in brackets."""

@@ -219,12 +219,6 @@ def during_learning(runs: dict[str, RunLogs], family: str = "") -> str:
     return "\n".join(out + ["", note]) + "\n"
 
 
-def with_prefix(runs: dict[str, RunLogs], prefix: str) -> dict[str, RunLogs]:
-    """The runs whose names have the protocol and family prefix ``prefix`` ("": Brax's
-    family under ctjax's protocol; :func:`ctjax.study.plan.prefix`)."""
-    return {name: logs for name, logs in runs.items() if study.prefix(name) == prefix}
-
-
 def ablations(runs: dict[str, RunLogs], family: str = "") -> str:
     """Each SAC variant that ran: its score and its difference from SAC+c.t. (m = 0.1), per
     env."""
@@ -254,7 +248,7 @@ def temperature(runs: dict[str, RunLogs], family: str = "") -> str:
     out = ["### beta and the distance (chunk means over training, all seeds)", "",
            "| run | variant | lowest beta | beta at the end (mean) | distance at the end "
            "(mean) | largest distance | beta at 1 throughout |", "|---|---|---|---|---|---|---|"]
-    for name, logs in with_prefix(runs, family).items():
+    for name, logs in study.with_prefix(runs, family).items():
         for variant in TUNED:
             if variant not in logs.train:
                 continue
