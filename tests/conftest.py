@@ -50,18 +50,22 @@ def override(argv: list[str], *changes: str) -> list[str]:
     return [arg for arg in argv if arg.partition("=")[0] not in keys] + list(changes)
 
 
-def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7) -> Env:
-    """A point that the action pushes; it 'falls' (terminates) when it leaves the unit box."""
+def toy_env(obs_size: int = 3, action_size: int = 2, episode_length: int = 7,
+            start: float = 0.1, alive_bonus: float = 0.0, drift: float = 0.0) -> Env:
+    """A point that the action pushes, starting within ``start`` of the origin; it 'falls'
+    (terminates) when it leaves the unit box. Its reward is ``alive_bonus`` less the squared
+    distance from the origin. With ``drift`` > 0 the origin is unstable: the point moves
+    ``drift`` times its position further out every step unless pushed back."""
     def reset(key):
-        obs = jax.random.uniform(key, (obs_size,), minval=-0.1, maxval=0.1)
+        obs = jax.random.uniform(key, (obs_size,), minval=-start, maxval=start)
         zero = jnp.zeros((), jnp.int32)
         return EnvState(physics=obs, obs=obs, t=zero, episode_return=jnp.zeros(()),
                         nonfinite=zero, overflow=zero)
 
     def advance(state, action):
         push = jnp.zeros(obs_size).at[:action_size].set(action)
-        next_obs = state.obs + 0.3 * push
-        reward = -jnp.sum(jnp.square(next_obs))
+        next_obs = (1 + drift) * state.obs + 0.3 * push
+        reward = alive_bonus - jnp.sum(jnp.square(next_obs))
         terminated = jnp.any(jnp.abs(next_obs) > 1.0)
         truncated = ~terminated & (state.t + 1 >= episode_length)
         returned = state.episode_return + reward

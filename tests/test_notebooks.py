@@ -10,13 +10,12 @@ from nbclient import NotebookClient
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 
 
-# The smoke runs share a worker: the second finds the hopper SAC program the first compiled
-# in ctjax's compilation cache.
-MODES = ["load", pytest.param("smoke", marks=pytest.mark.xdist_group("notebook-smoke"))]
+# The ablations notebook's smoke run is the table1 notebook's, the same command on the same
+# tiny study: one smoke run covers both, and each notebook's analysis runs on the committed logs.
+CASES = [("table1.ipynb", "load"), ("table1.ipynb", "smoke"), ("ablations.ipynb", "load")]
 
 
-@pytest.mark.parametrize("mode", MODES)
-@pytest.mark.parametrize("name", ["table1.ipynb", "ablations.ipynb"])
+@pytest.mark.parametrize(("name", "mode"), CASES)
 def test_notebook_runs_and_shows_the_table_and_figures(name, mode, monkeypatch):
     monkeypatch.setenv("CTJAX_NOTEBOOK_MODE", mode)
     notebook = nbformat.read(NOTEBOOKS / name, as_version=4)

@@ -1,16 +1,15 @@
 """Whole-program behaviour: member independence (MJX hopper, and the toy env for another
-member count) and learning on hopper."""
+member count) and learning (a toy task that a random policy fails)."""
 
 import csv
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+from ctjax import runner
+from ctjax.config import Config
 from ctjax.train import main
-from tests.conftest import OLDER_FUSION_EMITTERS, toy_run
+from tests.conftest import toy_env, toy_run
 
 def _rows(path):
     with open(path, newline="") as file:
@@ -42,20 +41,18 @@ def test_another_member_count_agrees_at_the_first_evaluation(tiny_args, tmp_path
     np.testing.assert_allclose(float(solo[0]["return_mean"]), one, rtol=1e-3, atol=1e-6)
 
 
-def test_sac_and_sac_ct_beat_the_random_policy_on_hopper(tmp_path):
-    argv = ["env=hopper", "sweep.algo=[sac,sac_ct]", "seeds=1", "steps=4000",
-            "train.warmup=1000", "eval.every=1500", "train.batch_size=128",
-            "train.hidden_size=64", "eval.episodes=4", f"out={tmp_path / 'learn'}"]
-    # 4000 steps run long enough that XLA's optimised code pays for its longer compile: the
-    # CLI at the default optimisation level, with only conftest's older fusion emitters.
-    env = {**os.environ, "XLA_FLAGS": OLDER_FUSION_EMITTERS}
-    subprocess.run([sys.executable, "-m", "ctjax.train", *argv], env=env, check=True,
-                   capture_output=True, timeout=600)
+def test_sac_and_sac_ct_learn_to_hold_a_point_that_drifts_away(tmp_path):
+    # An unstable toy task: the point moves further out every step unless pushed back, so
+    # that both a random policy and one that does nothing leave the box within a few steps
+    # (a return near 1 of at most 20), and only a learned one holds it.
+    env = toy_env(obs_size=2, episode_length=20, start=0.5, alive_bonus=1.0, drift=0.3)
+    argv = ["sweep.algo=[sac,sac_ct]", "seeds=2", "steps=2000", "train.warmup=500",
+            "eval.every=500", "train.batch_size=64", "train.hidden_size=32",
+            "eval.episodes=4", f"out={tmp_path / 'learn'}"]
+    runner.run(Config.parse(argv), env=env)
     train = _rows(tmp_path / "learn" / "train.csv")
-    assert sum(r["phase"] == "warmup" for r in train) == 2  # one row per member
-    random_return = sum(float(r["train_return"]) for r in train if r["phase"] == "warmup") / 2
-    final = [r for r in _rows(tmp_path / "learn" / "eval.csv") if r["step"] == "4000"]
-    assert {r["variant"] for r in final} == {"sac", "sac_ct"}
-    for row in final:
-        assert float(row["return_mean"]) > max(2.5 * random_return, random_return + 50), (
-            row, random_return)
+    random_returns = [float(r["train_return"]) for r in train if r["phase"] == "warmup"]
+    assert len(random_returns) == 4 and max(random_returns) < 2  # one row per member
+    final = [r for r in _rows(tmp_path / "learn" / "eval.csv") if r["step"] == "2000"]
+    assert sorted(r["variant"] for r in final) == ["sac", "sac", "sac_ct", "sac_ct"]
+    assert all(float(r["return_mean"]) > 15 for r in final), final
