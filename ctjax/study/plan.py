@@ -202,5 +202,5 @@ def read_manifest(out: Path) -> list[StudyRun]:
 
 # A few seconds of learning per run, for smoke tests on any device (a CPU included).
 SMOKE = ("steps=120", "train.warmup=40", "eval.every=40", "eval.final_window=2",
-         "eval.final_every=20", "train.batch_size=16", "train.hidden_size=16", "eval.episodes=2",
+         "eval.final_every=40", "train.batch_size=16", "train.hidden_size=16", "eval.episodes=2",
          "physics.episode_length=20")
