@@ -22,12 +22,18 @@ def run(config: Config, progress=None, **kwargs) -> Path:
     return runner.run(config, progress or Console(config), **kwargs)
 
 
+# tqdm's own rate and ETA would count the wall time of the first chunk, which includes the
+# wait for the evaluation program's compile; the bar shows the runner's learning seconds.
+BAR_FORMAT = "{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}{postfix}]"
+
+
 class Console:
     """Progress on the terminal: a line per stage, and for the learning phase a bar of
     member-steps whose rate and ETA count learning only (not the warm-up or compiling)."""
 
     def __init__(self, config: Config, enabled: bool = True):
         self.config, self.enabled, self.bar, self.members = config, enabled, None, 1
+        self.learned, self.learning_s = 0, 0.0
 
     def __call__(self, step: int, info: dict) -> None:
         event = info["event"]
@@ -57,7 +63,7 @@ class Console:
         elif event == "learning":
             total = self.members * self.config.program.steps
             self.bar = tqdm(total=total, initial=self.members * step, unit="member-step",
-                            unit_scale=True, dynamic_ncols=True)
+                            unit_scale=True, dynamic_ncols=True, bar_format=BAR_FORMAT)
         elif event == "compiled":
             write = self.bar.write if self.bar else print
             write(f"ctjax: compiled in {info['compile_s']:.1f} s, of which the run waited "
@@ -65,8 +71,13 @@ class Console:
         elif event == "segment" and info["phase"] == "warmup":
             print(f"ctjax: warm-up of {info['length']} random steps done", flush=True)
         elif event == "segment" and self.bar is not None:
+            self.learned += self.members * info["length"]
+            self.learning_s += info["seconds"]
+            left = self.bar.total - self.bar.n - self.members * info["length"]
+            shown = [learning_pace(self.learned, self.learning_s, left)]
             if info["eval_rows"]:
-                self.bar.set_postfix_str(eval_returns(info["eval_rows"]), refresh=False)
+                shown.append(eval_returns(info["eval_rows"]))
+            self.bar.set_postfix_str(", ".join(shown), refresh=False)
             self.bar.update(self.members * info["length"])
         elif event == "end":
             if self.bar is not None:
@@ -84,6 +95,14 @@ class Console:
                       f"{timing['member_steps_per_s']:.0f} member-steps/s, physics overflows "
                       f"{overflow['train_steps']} (evaluation {overflow['eval_steps']}); "
                       f"wrote {out}")
+
+
+def learning_pace(member_steps: int, seconds: float, left: int) -> str:
+    """``ETA 1:30, 3.20k member-steps/s``: the time ``left`` member-steps take at the rate of
+    ``member_steps`` learned in ``seconds``."""
+    rate = member_steps / max(seconds, 1e-9)
+    return (f"ETA {tqdm.format_interval(left / rate)}, "
+            f"{tqdm.format_sizeof(rate)} member-steps/s")
 
 
 def eval_returns(rows: list[dict]) -> str:
