@@ -76,9 +76,10 @@ class TensorBoard:
             writer.close()
 
 
-def require(wandb_project: str | None) -> None:
-    """Raises ConfigError, before a run writes anything, where W&B is asked for and missing."""
-    if wandb_project and importlib.util.find_spec("wandb") is None:
+def require(wandb_project: str | None, find_spec=importlib.util.find_spec) -> None:
+    """Raises ConfigError, before a run writes anything, where W&B is asked for and missing
+    (``find_spec("wandb")`` finds no package)."""
+    if wandb_project and find_spec("wandb") is None:
         raise ConfigError(f"log.wandb={wandb_project!r} needs the wandb package; allowed: pip "
                           "install -e '.[wandb]', or no log.wandb")
 

@@ -1,8 +1,8 @@
 """Tracking: TensorBoard event files that hold what eval.csv and train.csv hold, read back
-with a reader of the TFRecord format written here; W&B through a stand-in of its module."""
+with a reader of the TFRecord format written here; W&B's calls through a stand-in of its
+module, and a whole run's offline W&B files."""
 
 import csv
-import importlib.util
 import struct
 from collections import defaultdict
 from pathlib import Path
@@ -94,7 +94,18 @@ def test_wandb_logs_each_segment_under_the_variants_name_and_finishes(tmp_path):
                                      "run/speed/member_steps_per_s": 160.0}
 
 
-@pytest.mark.skipif(importlib.util.find_spec("wandb") is not None, reason="wandb is installed")
+def test_an_offline_wandb_run_holds_each_variants_curves(tiny_args, tmp_path, monkeypatch):
+    monkeypatch.setenv("WANDB_MODE", "offline")
+    monkeypatch.setenv("WANDB_SILENT", "true")
+    assert toy_run(tiny_args("sweep.algo=[sac,sac_ct]", "log.wandb=ctjax-test")) == 0
+    (history,) = (tmp_path / "run" / "wandb").glob("offline-run-*/run-*.wandb")
+    logged = history.read_bytes()  # W&B's records hold the keys and the project as text
+    for key in ("sac/eval/return", "sac_ct/eval/return/seed_0", "sac_ct/train/beta",
+                "run/speed/member_steps_per_s", "ctjax-test"):
+        assert key.encode() in logged, key
+
+
 def test_wandb_without_its_package_is_a_one_line_error():
     with pytest.raises(ConfigError, match=r"log.wandb='p' needs the wandb package"):
-        tracking.require("p")
+        tracking.require("p", find_spec=lambda name: None)
+    tracking.require(None, find_spec=lambda name: None)  # not asked for: nothing needed
