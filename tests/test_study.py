@@ -10,7 +10,7 @@ import pytest
 
 from ctjax import config, reproduce, schedule
 from ctjax.study import plan as study
-from ctjax.study import report, runner
+from ctjax.study import figures, report, runner
 
 RESULTS = Path(__file__).resolve().parents[1] / "experiments" / "results" / "paper"
 
@@ -240,3 +240,10 @@ def test_the_protocol_factor_sets_the_authors_effect_beside_ctjax_s(tmp_path):
 def test_the_study_command_s_help_prints_its_usage(capsys):
     assert reproduce.main(["--help"]) == 0
     assert "python -m ctjax.reproduce table1 out=runs/paper" in capsys.readouterr().out
+
+
+def test_a_figure_names_the_variants_whose_lines_lie_under_anothers():
+    runs = {"sac_ct": {5: np.array([1.0, 2.0])}, "m=0.05": {5: np.array([1.0, 2.0])},
+            "random": {5: np.array([1.0, 2.5])}, "m=0.15": {5: np.array([1.0, 2.0])},
+            "fewer steps": {}}
+    assert figures.same_as(runs) == {"m=0.05": "sac_ct", "m=0.15": "sac_ct"}

@@ -43,7 +43,13 @@ GYM_VARIANTS = {"sac": ("sac", "sac_ct", *ABLATIONS["pairs and ratio (Fig. 5)"])
                 "td3": VARIANTS["td3"]}
 # Under the authors' protocol a run holds its learner and the learner's c.t. variant alone.
 PROTOCOL_VARIANTS = {"sac": ("sac", "sac_ct"), "td3": VARIANTS["td3"]}
-NAMES = {"td3": "TD3", "td3_ct": "TD3+c.t.", "sac": "SAC", "sac_ct": "SAC+c.t."}
+NAMES = {"td3": "TD3", "td3_ct": "TD3+c.t.", "sac": "SAC", "sac_ct": "SAC+c.t.",
+         "sac_ct[ct.tolerance=0.05]": "SAC+c.t., m=0.05",
+         "sac_ct[ct.tolerance=0.15]": "SAC+c.t., m=0.15",
+         "sac_ct[ct.pairs=random]": "SAC+c.t., random pairs",
+         "sac_ct[ct.ratio=uniform]": "SAC+c.t., uniform ratio",
+         **{f"sac_ct[ct.tune_beta=false ct.beta={b}]": f"SAC+c.t., fixed beta={b}"
+            for b in (0.3, 0.5, 0.7)}}
 # The variants whose beta is tuned by Eqs. 4-5, whose beta and distance the report follows.
 TUNED = ("sac_ct", "sac_ct[ct.tolerance=0.05]", "sac_ct[ct.tolerance=0.15]",
          "sac_ct[ct.pairs=random]", "td3_ct")
