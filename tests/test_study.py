@@ -1,6 +1,7 @@
 """The paper's study: its runs, their states on disk, the manifest, and the report's statistics
 checked against small numpy references."""
 
+import csv
 import json
 import shutil
 from pathlib import Path
@@ -247,3 +248,40 @@ def test_a_figure_names_the_variants_whose_lines_lie_under_anothers():
             "random": {5: np.array([1.0, 2.5])}, "m=0.15": {5: np.array([1.0, 2.0])},
             "fewer steps": {}}
     assert figures.same_as(runs) == {"m=0.05": "sac_ct", "m=0.15": "sac_ct"}
+
+
+def _cut(source: Path, to: Path, steps: int) -> None:
+    """A copy of the run ``source`` as if it had stopped its protocol at ``steps``."""
+    to.mkdir(parents=True)
+    for name in ("eval.csv", "train.csv"):
+        lines = (source / name).read_text().splitlines(keepends=True)
+        head = lines[0].split(",").index("step")
+        (to / name).write_text("".join([lines[0], *(line for line in lines[1:]
+                                                    if int(line.split(",")[head]) <= steps)]))
+    cfg = json.loads((source / "config.json").read_text())
+    (to / "config.json").write_text(json.dumps({**cfg, "steps": steps, "eval.final_window": 1}))
+    shutil.copy(source / "members.csv", to / "members.csv")
+
+
+def test_a_run_shorter_than_the_protocol_is_kept_out_of_table1_and_compared_at_its_step(
+        tmp_path):
+    study_dir = tmp_path / "study"
+    shutil.copytree(RESULTS / "hopper-td3", study_dir / "hopper-td3")
+    _cut(RESULTS / "gym-hopper-td3", study_dir / "gym-hopper-td3", 100_000)
+    text = (reproduce.build_report(study_dir, tmp_path / "report", figures=False)
+            / "table1.md").read_text()
+    assert "## Gymnasium's v4 tasks on MJX" not in text  # no Table I of the shorter run
+    table1, shorter = text.split("## Runs shorter than the protocol's 200k steps\n")
+    assert "Finished runs: hopper-td3, gym-hopper-td3." in table1
+    (row,) = [line for line in shorter.splitlines() if line.startswith("| gym-hopper-td3 |")]
+    effects = []
+    for run in ("gym-hopper-td3", "hopper-td3"):
+        with open(RESULTS / run / "eval.csv", newline="") as file:
+            rows = [r for r in csv.DictReader(file) if r["step"] == "100000"]
+        mean = {v: np.mean([float(r["return_mean"]) for r in rows if r["variant"] == v])
+                for v in ("td3", "td3_ct")}
+        effects.append(mean["td3_ct"] - mean["td3"])
+    cells = row.split(" | ")
+    assert cells[1] == "100000"
+    assert [float(cell.split(" [")[0]) for cell in cells[2:5]] == pytest.approx(
+        [effects[0], effects[1], effects[0] - effects[1]], abs=0.5)

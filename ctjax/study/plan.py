@@ -37,8 +37,10 @@ VARIANTS = {
     "sac": ("sac", "sac_ct", *(label for labels in ABLATIONS.values() for label in labels)),
     "td3": ("td3", "td3_ct"),
 }
-# On Gymnasium's tasks a step takes 1.2-3.5x as long as on Brax's (STEP_MS), so that each
-# program fits one 30-minute GPU window the SAC run holds the pairs-and-ratio ablation alone.
+# On Gymnasium's tasks a step takes 1.2-3.5x as long as on Brax's (STEP_MS); to keep each
+# program short the SAC run holds the pairs-and-ratio ablation alone. A program that one GPU
+# window still cannot hold runs to fewer steps (steps=...), which the report keeps out of
+# Table I.
 GYM_VARIANTS = {"sac": ("sac", "sac_ct", *ABLATIONS["pairs and ratio (Fig. 5)"]),
                 "td3": VARIANTS["td3"]}
 # Under the authors' protocol a run holds its learner and the learner's c.t. variant alone.
@@ -53,7 +55,8 @@ NAMES = {"td3": "TD3", "td3_ct": "TD3+c.t.", "sac": "SAC", "sac_ct": "SAC+c.t.",
 # The variants whose beta is tuned by Eqs. 4-5, whose beta and distance the report follows.
 TUNED = ("sac_ct", "sac_ct[ct.tolerance=0.05]", "sac_ct[ct.tolerance=0.15]",
          "sac_ct[ct.pairs=random]", "td3_ct")
-PROTOCOL = ("steps=200000", "eval.every=5000", "eval.episodes=10", "eval.final_window=5",
+STEPS = 200_000  # a run's length under the study's protocol, and Table I's
+PROTOCOL = (f"steps={STEPS}", "eval.every=5000", "eval.episodes=10", "eval.final_window=5",
             "eval.final_every=1000")
 
 
