@@ -14,6 +14,7 @@ compile times are cold.
     python experiments/bench.py solver --env gym/hopper,gym/ant --settings xml,4x10,2x6 --out D
     python experiments/bench.py stages --env hopper --members 16 --out D
     python experiments/bench.py compile --env hopper --members 16 --out D
+    python experiments/bench.py tracking --members 20,90 --out D
 
 ``--deadline T`` (Unix seconds, e.g. ``$(( $(date +%s) + 480 ))`` shared by the commands of one
 shell line) skips the rows that would start after T, so that a lease's 10-minute commands end in
@@ -38,7 +39,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ctjax import buffer as replay
-from ctjax import config, programs, settings, tasks, trainer, transitions
+from ctjax import config, logs, programs, settings, tasks, trainer, transitions
 from ctjax.tasks import brax_mjx, interface, physics
 
 
@@ -253,6 +254,49 @@ def stages(args) -> None:
         results.add({"without": stage, **row})
 
 
+def _segment(members: int, variants: int, step: int, rng: np.random.Generator) -> dict:
+    """A learning segment's progress event as the runner sends it: a train row and an eval
+    row per member, of ``variants`` variants."""
+    who = [{"member": m, "seed": m // variants, "variant": f"v{m % variants}"}
+           for m in range(members)]
+    train = [{**w, "step": step, "phase": "learn", "diverged": False,
+              **{c: float(rng.normal()) for c in logs.NUMERIC_TRAIN_COLUMNS}} for w in who]
+    evals = [{**w, "step": step, "return_mean": float(rng.normal()), "return_std": 1.0}
+             for w in who]
+    return {"event": "segment", "phase": "learn", "length": 5000, "members": members,
+            "seconds": 20.0, "train_rows": train, "eval_rows": evals}
+
+
+def tracking_cost(args) -> None:
+    """Host time per learning segment that each tracker adds (``log.tensorboard``,
+    ``log.wandb`` under ``WANDB_MODE=offline``): the progress listener fed the runner's rows,
+    which are on the host already, so that it never waits on the device."""
+    import tempfile
+
+    from ctjax import tracking
+
+    results = Results(args.out, args.name or "tracking", args)
+    os.environ.setdefault("WANDB_MODE", "offline")
+    os.environ.setdefault("WANDB_SILENT", "true")
+    makers = {"tensorboard": lambda d: tracking.TensorBoard(d / "tensorboard"),
+              "wandb": lambda d: tracking.WandB("ctjax-bench", d, {})}
+    rng = np.random.default_rng(0)
+    for members in [int(m) for m in args.members.split(",")]:
+        events = [_segment(members, args.variants, 5000 * (i + 1), rng)
+                  for i in range(args.segments)]
+        for name in args.trackers.split(","):
+            with tempfile.TemporaryDirectory() as directory:
+                listen = tracking.listener([makers[name](Path(directory))])
+                started = time.perf_counter()
+                for event in events:
+                    listen(event["length"], event)
+                segments_s = time.perf_counter() - started
+                listen(0, {"event": "end"})
+            results.add({"tracker": name, "members": members, "variants": args.variants,
+                         "segments": args.segments,
+                         "ms_per_segment": round(1000 * segments_s / args.segments, 2)})
+
+
 def _frozen_env(env: interface.Env) -> interface.Env:
     """An env whose step returns the current state and a fixed output: no physics."""
     def step(state, action, key):
@@ -448,6 +492,11 @@ def main() -> None:
     stages_tool.add_argument("--stages", default=",".join(STAGES), help="the variants, by "
                              "name: " + ", ".join(STAGES))
     tools.add_parser("brax", parents=[program], help=brax_sac.__doc__)
+    tracking_tool = tools.add_parser("tracking", parents=[common], help=tracking_cost.__doc__)
+    tracking_tool.add_argument("--members", default="20,90")
+    tracking_tool.add_argument("--variants", type=int, default=9)
+    tracking_tool.add_argument("--segments", type=int, default=40)
+    tracking_tool.add_argument("--trackers", default="tensorboard,wandb")
     solver_tool = tools.add_parser("solver", parents=[common], help=solver.__doc__)
     solver_tool.add_argument("--settings", default="1x4,2x6,xml")
     solver_tool.add_argument("--envs", type=int, default=256)
@@ -458,7 +507,7 @@ def main() -> None:
         if unknown:
             parser.error(f"--stages: unknown {', '.join(unknown)}; allowed: {', '.join(STAGES)}")
     {"throughput": throughput, "stages": stages, "brax": brax_sac, "solver": solver,
-     "compile": compile_times}[args.tool](args)
+     "compile": compile_times, "tracking": tracking_cost}[args.tool](args)
 
 
 if __name__ == "__main__":
