@@ -129,6 +129,16 @@ def _difference_cell(difference: float, low: float, high: float) -> str:
     return f"{difference:+.0f} [{low:+.0f}, {high:+.0f}]"
 
 
+def _effect_cells(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray
+                  ) -> tuple[str, str, str]:
+    """The cells of the effects ``a - b`` and ``c - d`` (differences of means) and of the
+    first minus the second, each with its 95% CI."""
+    return (_difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b)),
+            _difference_cell(c.mean() - d.mean(), *mean_difference_ci(c, d)),
+            _difference_cell((a.mean() - b.mean()) - (c.mean() - d.mean()),
+                             *difference_of_effects_ci(a, b, c, d)))
+
+
 def effect(logs: RunLogs, env: str, learner: str, treated: str, base: str) -> Effect:
     a, b = logs.scores(treated), logs.scores(base)
     low, high = mean_difference_ci(a, b)
@@ -285,11 +295,8 @@ def effect_changes(runs: dict[str, RunLogs], pairs: list[tuple[str, str, str]], 
                 one, two = runs.get(f"{first}{env}-{learner}"), runs.get(f"{second}{env}-{learner}")
                 if one is None or two is None:
                     continue
-                a, b, c, d = (logs.scores(v) for logs in (two, one) for v in (treated, base))
-                first_effect = _difference_cell(c.mean() - d.mean(), *mean_difference_ci(c, d))
-                second_effect = _difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b))
-                change = _difference_cell((a.mean() - b.mean()) - (c.mean() - d.mean()),
-                                          *difference_of_effects_ci(a, b, c, d))
+                second_effect, first_effect, change = _effect_cells(
+                    *(logs.scores(v) for logs in (two, one) for v in (treated, base)))
                 out.append(f"| {shown.replace('-', '/')}{env} | {NAMES[learner]} | "
                            f"{first_effect} | {second_effect} | {change} | "
                            f"{largest_distance(one, treated):.4f} | "
@@ -339,10 +346,8 @@ def shorter_runs(shorter: dict[str, RunLogs], runs: dict[str, RunLogs]) -> str:
         if other is None or step not in other.evals[treated]:
             out.append(f"| {name} | {step} | {own} | not run | |")
             continue
-        c, d = other.evals[treated][step], other.evals[base][step]
-        theirs = _difference_cell(c.mean() - d.mean(), *mean_difference_ci(c, d))
-        change = _difference_cell((a.mean() - b.mean()) - (c.mean() - d.mean()),
-                                  *difference_of_effects_ci(a, b, c, d))
+        _, theirs, change = _effect_cells(a, b, other.evals[treated][step],
+                                          other.evals[base][step])
         out.append(f"| {name} | {step} | {own} | {theirs} | {change} |")
     note = ("Each effect compares the seeds' returns at that one evaluation, not a final "
             f"window's mean; the first family: {study.FAMILIES['']}.")
