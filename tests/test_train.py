@@ -44,7 +44,7 @@ def test_another_member_count_agrees_at_the_first_evaluation(tiny_args, tmp_path
 def test_sac_and_sac_ct_learn_to_hold_a_point_that_drifts_away(tmp_path):
     # An unstable toy task: the point moves further out every step unless pushed back, so
     # that both a random policy and one that does nothing leave the box within a few steps
-    # (a return near 1 of at most 20), and only a learned one holds it.
+    # (a return of about 1-4 of at most 20), and only a learned one holds it.
     env = toy_env(obs_size=2, episode_length=20, start=0.5, alive_bonus=1.0, drift=0.3)
     argv = ["sweep.algo=[sac,sac_ct]", "seeds=2", "steps=2000", "train.warmup=500",
             "eval.every=500", "train.batch_size=64", "train.hidden_size=32",
