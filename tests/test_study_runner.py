@@ -147,3 +147,17 @@ def test_workers_share_a_card_s_memory_and_name_their_gpu():
     ("ValueError: nan in the critic", False)])
 def test_an_mps_fault_is_read_from_the_log(log, fault):
     assert mps.client_fault(log) == fault
+
+
+def test_the_study_bar_counts_learning_only_not_the_warm_up(tmp_path):
+    program = parse(["algo=td3", "seeds=2", "steps=20000", "train.warmup=5000",
+                     "out=x"]).program  # 2 members
+    run_dir = tmp_path / "hopper-td3"
+    assert runner.learned(run_dir, program) == 0
+    run_dir.mkdir()
+    (run_dir / "train.csv").write_text("step,member\n5000,0\n")  # the warm-up's row
+    assert runner.learned(run_dir, program) == 0
+    (run_dir / "train.csv").write_text("step,member\n5000,0\n10000,0\n")
+    assert runner.learned(run_dir, program) == 2 * 5000
+    (run_dir / "summary.json").write_text('{"finished": true}')
+    assert runner.learned(run_dir, program) == runner.learning_size(program) == 2 * 15000

@@ -36,6 +36,7 @@ from typing import Callable
 from tqdm import tqdm
 
 from ctjax.config import parse
+from ctjax.console import BAR_FORMAT, learning_pace
 from ctjax.settings import ProgramConfig
 from ctjax.study import mps
 from ctjax.study import plan as study
@@ -155,7 +156,6 @@ def run_study(out: Path, planned: list[study.StudyRun], workers: list[Worker],
     status: 0 when no run failed."""
     began, started_at = time.monotonic(), _now()
     programs = {r.name: parse([*r.argv, "out=unused"]).program for r in planned}
-    sizes = {name: p.seeds * len(p.variants) * p.steps for name, p in programs.items()}
     states = {r.name: study.status(out / r.name) for r in planned}
     queue = [r for r in planned if states[r.name] != "done"]
     running: dict[str, subprocess.Popen] = {}
@@ -207,21 +207,30 @@ def run_study(out: Path, planned: list[study.StudyRun], workers: list[Worker],
                 elif code != 0:
                     failed.append(run.name)
 
-    total = sum(sizes.values())
-    logged = lambda: sum(sizes[r.name] * _fraction(out, r, programs[r.name]) for r in planned)
+    total = sum(learning_size(program) for program in programs.values())
+    logged = lambda: sum(learned(out / r.name, programs[r.name]) for r in planned)
+    # The pace counts from the first learning row this call sees: before it, the runs only
+    # compiled and took their warm-ups.
     bar = tqdm(total=total, initial=logged(), unit="member-step", unit_scale=True,
-               dynamic_ncols=True, desc="study")
+               dynamic_ncols=True, desc="study", bar_format=BAR_FORMAT)
+    paced_from = None  # (time, member-steps) of the first learning this call saw
     threads = [threading.Thread(target=worker, args=(slot,), daemon=True) for slot in workers]
     try:
         for thread in threads:
             thread.start()
         while any(thread.is_alive() for thread in threads):
             time.sleep(poll_s)
+            now, so_far = time.monotonic(), logged()
+            if paced_from is None and so_far > bar.n:
+                paced_from = (now, so_far)
+            shown = ([learning_pace(so_far - paced_from[1], now - paced_from[0], total - so_far)]
+                     if paced_from is not None and so_far > paced_from[1] else [])
             with lock:
                 done = sum(state == "done" for state in states.values())
-                bar.set_postfix_str(f"done {done}, running {','.join(running) or '-'}, "
-                                    f"left {len(queue)}", refresh=False)
-            bar.update(logged() - bar.n)
+                shown.append(f"done {done}, running {','.join(running) or '-'}, "
+                             f"left {len(queue)}")
+            bar.set_postfix_str(", ".join(shown), refresh=False)
+            bar.update(so_far - bar.n)
     except KeyboardInterrupt:
         with lock:
             queue.clear()
@@ -257,7 +266,14 @@ def _record(out: Path, started_at: str, makespan_s: float, workers: list[Worker]
     path.write_text(json.dumps(calls, indent=2) + "\n")
 
 
-def _fraction(out: Path, run: study.StudyRun, program: ProgramConfig) -> float:
-    if study.status(out / run.name) == "done":
-        return 1.0
-    return min(study.progress(out / run.name) / program.steps, 1.0)
+def learning_size(program: ProgramConfig) -> int:
+    """The member-steps of a run's learning phase: its steps after the warm-up, every member."""
+    return program.seeds * len(program.variants) * (program.steps - program.train.warmup)
+
+
+def learned(run_dir: Path, program: ProgramConfig) -> int:
+    """The member-steps of learning that the run in ``run_dir`` has logged."""
+    if study.status(run_dir) == "done":
+        return learning_size(program)
+    steps = min(study.progress(run_dir), program.steps)
+    return program.seeds * len(program.variants) * max(steps - program.train.warmup, 0)
