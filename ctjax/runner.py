@@ -14,9 +14,8 @@ A run directory holds:
 :func:`run` runs it in three steps, :func:`prepare`, :func:`loop` and :func:`finish`, and
 reports progress through a callback, ``progress(step, info)``, where ``info["event"]`` is
 ``"start"``, ``"learning"`` (the first learning chunk is about to run), ``"segment"`` (one
-ended, with its ``phase``, ``length``, ``seconds``, its logged ``train_rows`` and
-``eval_rows``, and the mean ``eval_return`` of all members when it evaluated),
-``"compiled"`` or ``"end"``. A run stops early at a checkpoint at the first segment end after
+ended, with its ``phase``, ``length``, ``seconds`` and its logged ``train_rows`` and
+``eval_rows``), ``"compiled"`` or ``"end"``. A run stops early at a checkpoint at the first segment end after
 ``stop_after`` env steps, after ``time_limit`` seconds, or when ``should_stop()`` names a
 reason (the command line's Ctrl-C).
 """
@@ -171,12 +170,10 @@ def loop(prepared: Prepared, progress: Progress, should_stop: Callable[[], str |
         seconds = time.perf_counter() - started - (compiling.waited_s - waited)
         train_rows, eval_rows = log_segment(prepared.train_log, prepared.eval_log, who, phase,
                                             end, metrics)
-        eval_return = (float(np.mean([r["return_mean"] for r in eval_rows])) if eval_rows
-                       else None)
         step = end
         run_s += seconds
         progress(end, {"event": "segment", "phase": phase, "length": length,
-                       "members": len(who), "eval_return": eval_return, "seconds": seconds,
+                       "members": len(who), "seconds": seconds,
                        "train_rows": train_rows, "eval_rows": eval_rows})
         now = time.monotonic()
         stopped = None

@@ -190,6 +190,11 @@ class ProgramConfig:
         """The variants' labels, in member order."""
         return tuple(variant.label for variant in self.variants)
 
+    @property
+    def members(self) -> int:
+        """Seeds x variants: the members the program trains at once."""
+        return self.seeds * len(self.variants)
+
 
 @dataclass(frozen=True)
 class RunConfig:

@@ -75,7 +75,7 @@ def make_envs(cfg: ProgramConfig) -> tuple[Env, Env]:
     Warp sizes its contact room by the worlds stepped together: the members while training,
     the members' evaluation episodes while evaluating."""
     impl = physics.resolve(cfg.physics.impl, cfg.env)
-    members = cfg.seeds * len(cfg.variants)
+    members = cfg.members
     build = lambda worlds: make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations,
                                     cfg.physics.episode_length, impl, worlds)
     env = build(members)

@@ -102,7 +102,7 @@ def default_workers(programs: list[ProgramConfig], gpus: int, card: int | None) 
     :data:`MAX_WORKERS`; 1 without a GPU."""
     if not gpus or card is None or not programs:
         return 1
-    largest = max(study.program_bytes(p.env, p.seeds * len(p.variants),
+    largest = max(study.program_bytes(p.env, p.members,
                                       min(p.steps, p.train.buffer_size)) for p in programs)
     fit = int(CARD_SHARE * card // largest)
     return max(1, min(fit, MAX_WORKERS, math.ceil(len(programs) / gpus)))
@@ -138,7 +138,7 @@ def longest_first(planned: list[study.StudyRun], programs: list[ProgramConfig],
             impl = physics.resolve(program.physics.impl, run.env, backend)
         except physics.PhysicsError:  # the run itself will say so
             impl = "jax"
-        return study.estimated_s(run.env, impl, program.seeds * len(program.variants),
+        return study.estimated_s(run.env, impl, program.members,
                                  program.steps)
     return [run for run, _ in sorted(zip(planned, programs), key=cost, reverse=True)]
 
@@ -268,7 +268,7 @@ def _record(out: Path, started_at: str, makespan_s: float, workers: list[Worker]
 
 def learning_size(program: ProgramConfig) -> int:
     """The member-steps of a run's learning phase: its steps after the warm-up, every member."""
-    return program.seeds * len(program.variants) * (program.steps - program.train.warmup)
+    return program.members * (program.steps - program.train.warmup)
 
 
 def learned(run_dir: Path, program: ProgramConfig) -> int:
@@ -276,4 +276,4 @@ def learned(run_dir: Path, program: ProgramConfig) -> int:
     if study.status(run_dir) == "done":
         return learning_size(program)
     steps = min(study.progress(run_dir), program.steps)
-    return program.seeds * len(program.variants) * max(steps - program.train.warmup, 0)
+    return program.members * max(steps - program.train.warmup, 0)
