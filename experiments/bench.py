@@ -163,9 +163,10 @@ def measure(cfg: settings.ProgramConfig, chunk: int, built: trainer.Trainer | No
     early_eval = cfg.eval.every / chunk * learn_s + eval_s  # one eval.every span of the run
     full = {}
     if full_eval:
-        env = tasks.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
-        program = programs.lowered_program(trainer.make_trainer(cfg, _never_ending(env)),
-                                           ("evaluate", None), like, params, sharding).compile()
+        env, eval_env = trainer.make_envs(cfg)
+        never_ending = trainer.make_trainer(cfg, env, _never_ending(eval_env))
+        program = programs.lowered_program(never_ending, ("evaluate", None), like, params,
+                                           sharding).compile()
         _, full["eval_full_length_s"] = _timed(program, state.agent, state.eval_key)
         per_eval = cfg.eval.every / chunk * learn_s + full["eval_full_length_s"]
         full["member_steps_per_s_full_eval"] = round(m * cfg.eval.every / per_eval, 1)
@@ -226,7 +227,7 @@ def compile_times(args) -> None:
     cold."""
     results = Results(args.out, args.name or f"compile-{args.env}-{args.algo}", args)
     for members in [int(m) for m in args.members.split(",")]:
-        cfg = _cfg(args, args.env, args.algo, members)
+        cfg = _cfg(args, args.env, args.algo, members, *args.set)
         built, sharding, params, like, build_s = _built(cfg)
         for key in programs.in_lowering_order(_program_keys(cfg, args.chunk or cfg.eval.every)):
             started = time.perf_counter()
@@ -243,13 +244,13 @@ def compile_times(args) -> None:
 def stages(args) -> None:
     """The learning chunk with one stage at a time replaced by a no-op; eval timed apart."""
     results = Results(args.out, args.name or f"stages-{args.env}-{args.algo}", args)
-    cfg = _cfg(args, args.env, args.algo, args.members)
-    env = tasks.make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
+    cfg = _cfg(args, args.env, args.algo, args.members, *args.set)
+    env, eval_env = trainer.make_envs(cfg)  # Warp's contact room sized as a run sizes it
     for stage in args.stages.split(","):
         if not _within(args.deadline):
             print(f"deadline reached; skipped {stage}")
             continue
-        variant_cfg, built = STAGES[stage](cfg, env)
+        variant_cfg, built = STAGES[stage](cfg, env, eval_env)
         row = measure(variant_cfg, args.chunk or 1000, built)
         results.add({"without": stage, **row})
 
@@ -342,22 +343,23 @@ def _mixer_drawing_beta_with_jax(cfg: settings.ProgramConfig, env: interface.Env
                                   cfg.ct.disc_lr, cfg.ct.beta_lr, cfg.ct.beta_min, draw)
 
 
-# stage: (cfg, env) -> (the config measured, its trainer without that stage)
+# stage: (cfg, env, eval_env) -> (the config measured, its trainer without that stage)
 STAGES = {
-    "nothing": lambda cfg, env: (cfg, trainer.make_trainer(cfg, env)),
-    "env_step": lambda cfg, env: (cfg, trainer.make_trainer(cfg, _frozen_env(env))),
-    "env_reset": lambda cfg, env: (cfg, trainer.make_trainer(cfg, env._replace(
-        step=lambda state, action, key: env.advance(state, action)))),
-    "buffer_add": lambda cfg, env: (cfg, trainer.make_trainer(
-        cfg, env, replay=replay.Replay(add=lambda buffer, *a: buffer))),
-    "pair_sampling": lambda cfg, env: (cfg, trainer.make_trainer(
-        cfg, env, replay=replay.Replay(sample_pairs=_first_slots))),
-    "mixing_discriminator_beta": lambda cfg, env: (
-        _without_ct(cfg), trainer.make_trainer(_without_ct(cfg), env)),
-    "loop_free_beta_draw": lambda cfg, env: (cfg, trainer.make_trainer(
-        cfg, env, mixer=_mixer_drawing_beta_with_jax(cfg, env))),
-    "agent_updates": lambda cfg, env: (cfg, trainer.make_trainer(
-        cfg, env, agent=_idle_agent(cfg, env))),
+    "nothing": lambda cfg, env, eval_env: (cfg, trainer.make_trainer(cfg, env, eval_env)),
+    "env_step": lambda cfg, env, eval_env: (
+        cfg, trainer.make_trainer(cfg, _frozen_env(env), eval_env)),
+    "env_reset": lambda cfg, env, eval_env: (cfg, trainer.make_trainer(cfg, env._replace(
+        step=lambda state, action, key: env.advance(state, action)), eval_env)),
+    "buffer_add": lambda cfg, env, eval_env: (cfg, trainer.make_trainer(
+        cfg, env, eval_env, replay=replay.Replay(add=lambda buffer, *a: buffer))),
+    "pair_sampling": lambda cfg, env, eval_env: (cfg, trainer.make_trainer(
+        cfg, env, eval_env, replay=replay.Replay(sample_pairs=_first_slots))),
+    "mixing_discriminator_beta": lambda cfg, env, eval_env: (
+        _without_ct(cfg), trainer.make_trainer(_without_ct(cfg), env, eval_env)),
+    "loop_free_beta_draw": lambda cfg, env, eval_env: (cfg, trainer.make_trainer(
+        cfg, env, eval_env, mixer=_mixer_drawing_beta_with_jax(cfg, env))),
+    "agent_updates": lambda cfg, env, eval_env: (cfg, trainer.make_trainer(
+        cfg, env, eval_env, agent=_idle_agent(cfg, env))),
 }
 
 
@@ -372,7 +374,7 @@ def brax_sac(args) -> None:
         raise SystemExit(f"bench brax: Brax's SAC calls jax.device_put_replicated, which jax "
                          f"{jax.__version__} no longer has; allowed: an older jax that has it")
     results = Results(args.out, f"brax-sac-{args.env}", args)
-    cfg = _cfg(args, args.env, "sac", 1)
+    cfg = _cfg(args, args.env, "sac", 1, *args.set)
     env = brax_mjx.brax_environment(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations)
     seen = []
     started = time.perf_counter()
@@ -476,15 +478,15 @@ def main() -> None:
                          "(throughput, compile: the run's eval.every, beside which the "
                          "evaluation compiles; stages, brax: 1000)")
     program.add_argument("--devices", type=int, default=0)
+    program.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+                         help="config overrides, as on the training command line "
+                         "(e.g. physics.impl=warp physics.iterations=2)")
     throughput_tool = tools.add_parser("throughput", parents=[program], help=throughput.__doc__)
     throughput_tool.add_argument("--members", default="16")
     throughput_tool.add_argument("--full-eval", default="16", help="member counts at which a "
                                  "full-length evaluation is timed too")
     throughput_tool.add_argument("--no-overlap", action="store_true", help="compile every "
                                  "program before running any")
-    throughput_tool.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
-                                 help="config overrides, as on the training command line "
-                                 "(e.g. physics.iterations=2 physics.ls_iterations=6)")
     compile_tool = tools.add_parser("compile", parents=[program], help=compile_times.__doc__)
     compile_tool.add_argument("--members", default="16")
     stages_tool = tools.add_parser("stages", parents=[program], help=stages.__doc__)
