@@ -85,7 +85,8 @@ class Prepared:
 def with_physics_resolved(config: Config) -> Config:
     """``config`` with ``physics.impl`` as it runs here (``auto`` resolved to ``jax`` or
     ``warp``), so that the run directory records the physics in use."""
-    impl = physics.resolve(config.program.physics.impl, config.program.env)
+    impl = physics.resolve(config.program.physics.impl, config.program.env,
+                           members=config.program.members)
     program = dataclasses.replace(
         config.program, physics=dataclasses.replace(config.program.physics, impl=impl))
     return dataclasses.replace(config, program=program)

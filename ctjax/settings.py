@@ -60,8 +60,9 @@ def option(default, help: str, rule: Rule | None = None):
 
 @dataclass(frozen=True)
 class PhysicsConfig:
-    impl: str = option("auto", "MJX's physics: warp (MuJoCo Warp) on a CUDA GPU with warp-lang, "
-                       "else jax; config.json records the one used")
+    impl: str = option("auto", "MJX's physics: warp (MuJoCo Warp) on a CUDA GPU with warp-lang "
+                       "where it is 1.3x faster (Gymnasium's tasks; Brax's hopper, walker and "
+                       "cheetah up to 20 members), else jax; config.json records the one used")
     iterations: int | None = option(None, "MJX solver iterations; none: the env's default "
                                     "(ctjax/tasks/solver.py)", AT_LEAST_ONE)
     ls_iterations: int | None = option(None, "MJX line-search iterations; none: the env's "

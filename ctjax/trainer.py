@@ -74,8 +74,8 @@ def make_envs(cfg: ProgramConfig) -> tuple[Env, Env]:
     """The task for training and for evaluation. Under JAX physics they are one env; MuJoCo
     Warp sizes its contact room by the worlds stepped together: the members while training,
     the members' evaluation episodes while evaluating."""
-    impl = physics.resolve(cfg.physics.impl, cfg.env)
     members = cfg.members
+    impl = physics.resolve(cfg.physics.impl, cfg.env, members=members)
     build = lambda worlds: make_env(cfg.env, cfg.physics.iterations, cfg.physics.ls_iterations,
                                     cfg.physics.episode_length, impl, worlds)
     env = build(members)

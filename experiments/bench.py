@@ -175,7 +175,7 @@ def measure(cfg: settings.ProgramConfig, chunk: int, built: trainer.Trainer | No
             for phase, length in keys if phase != "init"}
     stats = jax.devices()[0].memory_stats() or {}
     return {
-        "env": cfg.env, "impl": physics.resolve(cfg.physics.impl, cfg.env), "algo": cfg.algo,
+        "env": cfg.env, "impl": physics.resolve(cfg.physics.impl, cfg.env, members=m), "algo": cfg.algo,
         "members": m, "devices": sharding.mesh.size,
         "chunk": chunk, "eval_every": cfg.eval.every, "eval_episodes": cfg.eval.episodes,
         "solver": [cfg.physics.iterations, cfg.physics.ls_iterations],

@@ -3,7 +3,7 @@ count, from the ``ab-*.json`` files of a results directory (``bench.py throughpu
 card; with a ``stages-*.json`` (``bench.py stages``), a last panel splits that program's step
 into physics, agent updates, c.t. and the rest, beside its evaluation. Writes ``ab.png``.
 
-    python experiments/plot_ab.py experiments/results/warp-physics [--card H100] [--out FILE]
+    python experiments/plot_ab.py experiments/results/warp-physics [--members 20,90] [--card H100]
 """
 
 from __future__ import annotations
@@ -47,6 +47,7 @@ def main() -> None:
     parser.add_argument("results", type=Path)
     parser.add_argument("--card", default="", help="only the files of the card whose name "
                         "contains this (default: every file)")
+    parser.add_argument("--members", default="20,90", help="the member counts, a panel each")
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
 
@@ -60,7 +61,7 @@ def main() -> None:
     stages, stage_provenance = load(args.results, "stages-*.json", args.card)
     if not rows:
         raise SystemExit(f"plot_ab: no ab-*.json rows of card {args.card!r} in {args.results}")
-    members = sorted({row["members"] for row in rows})
+    members = [int(m) for m in args.members.split(",")]
     top = 1.6 * max(row["learn_ms_per_step"] for row in rows)
     panels = len(members) + bool(stages)
     figure, axes = plt.subplots(1, panels, figsize=(3.6 * panels, 3.2), squeeze=False)
@@ -74,7 +75,7 @@ def main() -> None:
         for i, task in enumerate(TASKS):
             if (task, "warp") in ms and (task, "jax") in ms:
                 ax.text(i, max(ms[task, "warp"], ms[task, "jax"]) * 1.08,
-                        f'{ms[task, "jax"] / ms[task, "warp"]:.1f}x', ha="center", fontsize=6)
+                        f'{ms[task, "jax"] / ms[task, "warp"]:.2g}x', ha="center", fontsize=6)
         ax.set_yscale("log")
         ax.set_ylim(1, top)  # one scale for every member count
         ax.yaxis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
@@ -86,16 +87,18 @@ def main() -> None:
     axes[0][0].legend(fontsize=7, title="physics", title_fontsize=7)
     if stages:
         ax, row = axes[0][-1], next(r for r in stages if r["without"] == "nothing")
-        split = step_split(stages)
         bottom = 0.0
-        for name, value in split.items():
-            ax.bar([0], [value], bottom=bottom, width=0.5, label=f"{name} {value:.2f} ms")
-            bottom += value
-        ax.bar([1], [row["eval_s"]], width=0.5, color="#bbbbbb")
-        ax.set_xticks([0, 1], ["a learning step (ms)", "an evaluation (s)"], fontsize=7)
-        ax.set_title(f'{row["env"]}, {row["members"]} members, {row["impl"]}: where the time '
-                     f'goes', fontsize=8)
-        ax.legend(fontsize=6, loc="upper right")
+        for name, value in step_split(stages).items():
+            if value > 0:
+                ax.bar([0], [value], bottom=bottom, width=0.5, label=f"{name}: {value:.2f} ms")
+                bottom += value
+        ax.set_xlim(-0.6, 1.6)
+        ax.set_xticks([])
+        ax.set_ylabel("ms a step saved without it", fontsize=8)
+        ax.set_title(f'{row["env"]}, {row["members"]} members, {row["impl"]}: '
+                     f'{row["learn_ms_per_step"]:.2f} ms a step;\nan evaluation of a fresh '
+                     f'policy {row["eval_s"]:.1f} s', fontsize=8)
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(0.42, 0.5))
         provenance |= stage_provenance
     figure.suptitle("; ".join(sorted(provenance)), fontsize=7)
     figure.tight_layout()

@@ -21,14 +21,16 @@ WARP = pytest.mark.skipif(not physics.warp_installed(), reason="needs warp-lang"
 WARP_GROUP = pytest.mark.xdist_group("warp")
 
 
-@pytest.mark.parametrize("task, backend, has_warp, expected", [
-    ("gym/ant", "gpu", True, "warp"), ("hopper", "gpu", True, "warp"),
-    ("ant", "gpu", True, "jax"),  # Warp's learning step is slower on Brax's ant
-    ("gym/ant", "gpu", False, "jax"), ("gym/ant", "cpu", True, "jax"),
-    ("gym/ant", "tpu", True, "jax")])
-def test_auto_takes_warp_only_on_a_gpu_with_warp_lang_where_it_is_faster(task, backend,
-                                                                          has_warp, expected):
-    assert physics.resolve("auto", task, backend, has_warp) == expected
+@pytest.mark.parametrize("task, members, backend, has_warp, expected", [
+    ("gym/ant", 20, "gpu", True, "warp"), ("hopper", 20, "gpu", True, "warp"),
+    ("ant", 20, "gpu", True, "jax"),  # Warp's learning step is slower on Brax's ant
+    # at 90 members Warp is less than 1.3x faster on Brax's tasks, far faster on Gymnasium's
+    ("hopper", 90, "gpu", True, "jax"), ("gym/hopper", 90, "gpu", True, "warp"),
+    ("gym/ant", 20, "gpu", False, "jax"), ("gym/ant", 20, "cpu", True, "jax"),
+    ("gym/ant", 20, "tpu", True, "jax")])
+def test_auto_takes_warp_only_on_a_gpu_with_warp_lang_where_it_is_faster(
+        task, members, backend, has_warp, expected):
+    assert physics.resolve("auto", task, backend, has_warp, members=members) == expected
 
 
 def test_auto_is_jax_on_this_cpu_and_a_named_impl_is_kept():

@@ -60,19 +60,17 @@ PROTOCOL = (f"steps={STEPS}", "eval.every=5000", "eval.episodes=10", "eval.final
             "eval.final_every=1000")
 
 
-# ms per learning step of a 20-member SAC+c.t. program on one H200, by (env, physics.impl)
-# (experiments/results/warp-physics/), and what each member beyond 20 adds (hopper 20 -> 90,
-# gym/hopper and gym/ant 20 -> 40: 0.02-0.05 ms). The JAX physics of gym/walker, gym/ant and
-# gym/cheetah was not timed in a program; their entries are gym/hopper's JAX-to-Warp ratio
-# (7.0x) applied to their Warp steps, an estimate. The runner orders runs by these.
-STEP_MS = {("hopper", "warp"): 2.43, ("hopper", "jax"): 3.66, ("walker", "warp"): 2.49,
-           ("walker", "jax"): 3.62, ("ant", "warp"): 2.72, ("ant", "jax"): 2.03,
-           ("cheetah", "warp"): 2.88, ("cheetah", "jax"): 4.18,
-           ("gym/hopper", "warp"): 5.88, ("gym/hopper", "jax"): 41.15,
-           ("gym/walker", "warp"): 6.84, ("gym/walker", "jax"): 47.9,
-           ("gym/ant", "warp"): 9.41, ("gym/ant", "jax"): 65.9,
-           ("gym/cheetah", "warp"): 3.31, ("gym/cheetah", "jax"): 23.2}
-STEP_MS_PER_MEMBER = 0.03
+# ms per learning step of a SAC+c.t. program on one H200 at (20, 90) members, by (env,
+# physics.impl) (experiments/results/warp-physics/); None: not timed (the Gymnasium tasks'
+# JAX physics at 90 members), taken as the 20-member figure. The runner orders runs by these.
+STEP_MS = {("hopper", "warp"): (2.43, 3.72), ("hopper", "jax"): (3.66, 3.97),
+           ("walker", "warp"): (2.49, 3.86), ("walker", "jax"): (3.62, 4.43),
+           ("ant", "warp"): (2.72, 4.21), ("ant", "jax"): (2.03, 3.47),
+           ("cheetah", "warp"): (2.88, 4.30), ("cheetah", "jax"): (4.18, 5.21),
+           ("gym/hopper", "warp"): (5.88, 7.62), ("gym/hopper", "jax"): (40.67, None),
+           ("gym/walker", "warp"): (6.84, 8.98), ("gym/walker", "jax"): (56.37, None),
+           ("gym/ant", "warp"): (9.41, 11.80), ("gym/ant", "jax"): (92.08, None),
+           ("gym/cheetah", "warp"): (3.31, 4.67), ("gym/cheetah", "jax"): (16.06, None)}
 # (observation, action) sizes, the same in both families; they size a program's replay buffers.
 SIZES = {"hopper": (11, 3), "walker": (17, 6), "ant": (27, 8), "cheetah": (17, 6)}
 
@@ -87,9 +85,11 @@ class StudyRun:
 
 def estimated_s(env: str, impl: str, members: int, steps: int) -> float:
     """The learning time a program of ``members`` is expected to take for ``steps`` under
-    ``impl`` (jax or warp), from :data:`STEP_MS`; a pair not timed counts as the slowest."""
-    base = STEP_MS.get((env, impl), max(STEP_MS.values()))
-    return steps * (base + STEP_MS_PER_MEMBER * max(members - 20, 0)) / 1000
+    ``impl`` (jax or warp): :data:`STEP_MS` interpolated linearly in the members; a pair not
+    timed counts as the slowest."""
+    at_20, at_90 = STEP_MS.get((env, impl), max(STEP_MS.values(), key=lambda ms: ms[0]))
+    at_90 = at_20 if at_90 is None else at_90
+    return steps * (at_20 + (at_90 - at_20) * (members - 20) / 70) / 1000
 
 
 def program_bytes(env: str, members: int, capacity: int) -> int:

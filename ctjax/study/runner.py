@@ -135,7 +135,8 @@ def longest_first(planned: list[study.StudyRun], programs: list[ProgramConfig],
     def cost(pair: tuple[study.StudyRun, ProgramConfig]) -> float:
         run, program = pair
         try:
-            impl = physics.resolve(program.physics.impl, run.env, backend)
+            impl = physics.resolve(program.physics.impl, run.env, backend,
+                                   members=program.members)
         except physics.PhysicsError:  # the run itself will say so
             impl = "jax"
         return study.estimated_s(run.env, impl, program.members,

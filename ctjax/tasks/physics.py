@@ -5,7 +5,8 @@
 - ``warp``: MuJoCo Warp through MJX (``mjx.put_model(model, impl="warp")``), which needs
   ``warp-lang`` (the ``cuda`` extra) and is meant for a CUDA GPU;
 - ``auto`` (the default): ``warp`` on a CUDA GPU where ``warp-lang`` is installed, for the
-  tasks whose learning step it makes at least 1.3x faster (:data:`WARP_FASTER`), else ``jax``.
+  tasks and program sizes whose learning step it makes at least 1.3x faster
+  (:data:`WARP_FASTER`), else ``jax``.
 
 MuJoCo Warp allocates its contacts and constraints once, at fixed sizes: ``naconmax`` contacts
 shared by every world (env) of a program, and ``njmax`` constraint rows per world. Past either,
@@ -67,12 +68,14 @@ MARGIN = 2  # room over the measured maxima, for gaits that random actions do no
 
 
 # The tasks whose whole learning step MuJoCo Warp makes at least 1.3x faster than MJX's JAX
-# physics on a GPU (20 members on an H200: hopper 1.51x, walker 1.45x, cheetah 1.45x,
-# gym/hopper 7.0x; experiments/results/warp-physics/). Brax's ant is left out: at its (1, 4)
-# solver its JAX step is cheap and Warp's is 0.75x as fast. The Gymnasium tasks' JAX physics
-# at their models' own solvers is 8-20x slower than Warp's (physics alone).
-WARP_FASTER = ("hopper", "walker", "cheetah", "gym/hopper", "gym/walker", "gym/ant",
-               "gym/cheetah")
+# physics on a GPU, each with the most members at which it was measured so (None: at every
+# count measured). SAC+c.t. on an H200 (experiments/results/warp-physics/): Brax's hopper,
+# walker and cheetah are 1.45-1.51x faster at 20 members but only 1.07-1.21x at 90, where the
+# members' updates outweigh the physics; Brax's ant is slower at both (0.75x, 0.82x). The
+# Gymnasium tasks are 4.9-9.8x faster at 20, and at 90 Warp's whole step (4.7-11.8 ms) is
+# shorter than a fourth of their JAX physics alone (17.5-147 ms).
+WARP_FASTER = {"hopper": 20, "walker": 20, "cheetah": 20, "gym/hopper": None,
+               "gym/walker": None, "gym/ant": None, "gym/cheetah": None}
 
 
 def warp_installed() -> bool:
@@ -80,17 +83,19 @@ def warp_installed() -> bool:
 
 
 def resolve(impl: str, task: str, backend: str | None = None,
-            has_warp: bool | None = None) -> str:
-    """The implementation ``impl`` (one of :data:`IMPLS`) runs ``task`` on here: ``jax`` or
-    ``warp``. ``backend`` (JAX's default backend) and ``has_warp`` default to this
-    machine's."""
+            has_warp: bool | None = None, members: int = 1) -> str:
+    """The implementation ``impl`` (one of :data:`IMPLS`) runs ``task`` on here, for a program
+    of ``members``: ``jax`` or ``warp``. ``backend`` (JAX's default backend) and ``has_warp``
+    default to this machine's."""
     backend = jax.default_backend() if backend is None else backend
     has_warp = warp_installed() if has_warp is None else has_warp
     if impl == "auto":
-        return "warp" if backend == "gpu" and has_warp and task in WARP_FASTER else "jax"
+        faster = task in WARP_FASTER and (WARP_FASTER[task] is None
+                                          or members <= WARP_FASTER[task])
+        return "warp" if backend == "gpu" and has_warp and faster else "jax"
     if impl == "warp" and not has_warp:
         raise PhysicsError("physics.impl=warp needs warp-lang, which is not installed; "
-                           "allowed here: jax or auto (pip install -e '.[cuda]' brings it)")
+                           "allowed here: jax or auto (the cuda12 and cuda13 extras bring it)")
     if impl not in IMPLS:
         raise PhysicsError(f"physics.impl={impl!r} is not allowed; allowed: {', '.join(IMPLS)}")
     return impl
