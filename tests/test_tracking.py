@@ -1,33 +1,24 @@
 """Tracking: TensorBoard event files that hold what eval.csv and train.csv hold, read back
-with a reader of the TFRecord format written here; W&B's calls through a stand-in of its
-module, and a whole run's offline W&B files."""
+with TensorBoard's own event reader; W&B's calls through a stand-in of its module, and a whole
+run's offline W&B files."""
 
 import csv
-import struct
-from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 import pytest
-from tensorboardX.proto.event_pb2 import Event
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from ctjax import ConfigError, tracking
 from tests.conftest import TINY, toy_run
 
 
 def read_events(directory: Path) -> dict[str, dict[int, float]]:
-    """``tag -> step -> value`` of every scalar in the event files of ``directory``: records
-    of a little-endian uint64 length, its CRC, the Event proto and the proto's CRC."""
-    out = defaultdict(dict)
-    for path in sorted(directory.glob("events.out.tfevents.*")):
-        data, offset = path.read_bytes(), 0
-        while offset < len(data):
-            length, = struct.unpack("<Q", data[offset:offset + 8])
-            event = Event.FromString(data[offset + 12:offset + 12 + length])
-            offset += 12 + length + 4
-            for value in event.summary.value:
-                out[value.tag][event.step] = value.simple_value
-    return dict(out)
+    """``tag -> step -> value`` of every scalar that TensorBoard finds in ``directory``."""
+    reader = EventAccumulator(str(directory), size_guidance={"scalars": 0})  # 0: keep all
+    reader.Reload()
+    return {tag: {event.step: event.value for event in reader.Scalars(tag)}
+            for tag in reader.Tags()["scalars"]}
 
 
 def test_a_segment_gives_each_variant_its_seed_mean_and_each_seed_its_return():
