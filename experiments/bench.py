@@ -175,8 +175,8 @@ def measure(cfg: settings.ProgramConfig, chunk: int, built: trainer.Trainer | No
             for phase, length in keys if phase != "init"}
     stats = jax.devices()[0].memory_stats() or {}
     return {
-        "env": cfg.env, "impl": physics.resolve(cfg.physics.impl, cfg.env, members=m), "algo": cfg.algo,
-        "members": m, "devices": sharding.mesh.size,
+        "env": cfg.env, "impl": physics.resolve(cfg.physics.impl, cfg.env, members=m),
+        "algo": cfg.algo, "members": m, "devices": sharding.mesh.size,
         "chunk": chunk, "eval_every": cfg.eval.every, "eval_episodes": cfg.eval.episodes,
         "solver": [cfg.physics.iterations, cfg.physics.ls_iterations],
         "build_s": round(build_s, 2), "init_s": round(init_s, 3),

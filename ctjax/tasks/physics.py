@@ -3,7 +3,7 @@
 ``physics.impl`` picks MJX's implementation for both task families:
 - ``jax``: MJX's JAX physics, on any device, bitwise deterministic on CPU;
 - ``warp``: MuJoCo Warp through MJX (``mjx.put_model(model, impl="warp")``), which needs
-  ``warp-lang`` (the ``cuda`` extra) and is meant for a CUDA GPU;
+  ``warp-lang`` (the ``cuda12`` and ``cuda13`` extras) and is meant for a CUDA GPU;
 - ``auto`` (the default): ``warp`` on a CUDA GPU where ``warp-lang`` is installed, for the
   tasks and program sizes whose learning step it makes at least 1.3x faster
   (:data:`WARP_FASTER`), else ``jax``.
