@@ -15,9 +15,9 @@ A run directory holds:
 reports progress through a callback, ``progress(step, info)``, where ``info["event"]`` is
 ``"start"``, ``"learning"`` (the first learning chunk is about to run), ``"segment"`` (one
 ended, with its ``phase``, ``length``, ``seconds`` and its logged ``train_rows`` and
-``eval_rows``), ``"compiled"`` or ``"end"``. A run stops early at a checkpoint at the first segment end after
-``stop_after`` env steps, after ``time_limit`` seconds, or when ``should_stop()`` names a
-reason (the command line's Ctrl-C).
+``eval_rows``), ``"compiled"`` or ``"end"``. A run stops early at a checkpoint at the first
+segment end after ``stop_after`` env steps, after ``time_limit`` seconds, or when
+``should_stop()`` names a reason (the command line's Ctrl-C).
 """
 
 from __future__ import annotations
