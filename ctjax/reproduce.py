@@ -3,6 +3,8 @@
     python -m ctjax.reproduce table1 out=runs/paper seeds=10          # every run, or the rest
     python -m ctjax.reproduce table1 out=runs/paper envs=hopper,ant learners=sac time_limit=540
     python -m ctjax.reproduce table1 out=runs/gym envs=gym/hopper,gym/ant learners=sac
+    python -m ctjax.reproduce table1 out=runs/gym envs=gym/hopper,gym/walker \
+        runs=gym-hopper-sac,gym-walker-td3                             # two of the four
     python -m ctjax.reproduce table1 out=runs/paper workers=8          # 8 programs per GPU
     python -m ctjax.reproduce table1 out=runs/paper envs=hopper,ant learners=sac protocol=authors
     python -m ctjax.reproduce report runs/paper                        # no GPU needed
@@ -10,8 +12,9 @@
 ``table1`` writes ``manifest.json`` in ``out`` and runs the study's runs
 (:mod:`ctjax.study.runner`), ``workers`` per GPU at once under CUDA MPS (default: as many as
 the card's memory holds, up to 8; ``workers=1``: one at a time). ``gpus=N`` uses the first N
-GPUs. Other ``key=value`` arguments are passed to every run (e.g. ``steps=2000`` for a smoke
-test). ``protocol=authors`` runs SAC and SAC+c.t. (TD3 and TD3+c.t.) under the authors' code's
+GPUs. ``runs=`` keeps some of the runs that ``envs`` and ``learners`` make, by name. Other
+``key=value`` arguments are passed to every run (e.g. ``steps=2000`` for a smoke test).
+``protocol=authors`` runs SAC and SAC+c.t. (TD3 and TD3+c.t.) under the authors' code's
 protocol (no random warm-up, updates in bursts at episode ends, 3 hidden layers), as runs named
 ``authors-<env>-<learner>`` that the report compares with ctjax's. ``time_limit=S`` checkpoints
 every run still going after S seconds and starts no new one, so that a lease of a few minutes
@@ -41,6 +44,8 @@ class StudyOptions:
     seeds: int = option(10, "seeds per variant", POSITIVE)
     envs: str = option(",".join(study.ENVS), "a comma-separated subset of the envs")
     learners: str = option(",".join(study.LEARNERS), "a comma-separated subset of sac,td3")
+    runs: str = option("", "a comma-separated subset of the runs the envs and learners make, "
+                           "by name (gym-hopper-sac); empty: all of them")
     protocol: str = option("ctjax", "ctjax, or authors: the authors' code's protocol")
     time_limit: float | None = option(None, "seconds before every run checkpoints and stops",
                                       POSITIVE)
@@ -73,15 +78,25 @@ def _names(key: str, text: str, allowed: tuple[str, ...]) -> tuple[str, ...]:
     return names
 
 
-def table1(argv: list[str]) -> int:
+def planned_runs(argv: list[str]) -> tuple[StudyOptions, list[study.StudyRun]]:
+    """The study command's options and the runs its ``argv`` asks for, in the study's order;
+    bad input raises :class:`ConfigError`."""
     options, extra = _split(argv)
     if options.out is None:
         raise ConfigError("out= is required; e.g. out=runs/paper")
-    out = Path(options.out)
     envs = _names("envs", options.envs, study.ENVS + study.GYM_ENVS)
     learners = _names("learners", options.learners, study.LEARNERS)
     prefix = "authors-" if options.protocol == "authors" else ""
     planned = study.runs(envs, learners, options.seeds, extra, prefix)
+    if options.runs:
+        wanted = _names("runs", options.runs, tuple(run.name for run in planned))
+        planned = [run for run in planned if run.name in wanted]
+    return options, planned
+
+
+def table1(argv: list[str]) -> int:
+    options, planned = planned_runs(argv)
+    out = Path(options.out)
     programs = [parse([*run.argv, "out=unused"]).program for run in planned]  # all checked
     try:
         study.write_manifest(out, "table1", planned)

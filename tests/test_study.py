@@ -58,6 +58,8 @@ def test_a_study_directory_refuses_another_study(tmp_path):
     (["table1", "out=x", "seeds=0"], "seeds=0 must be positive"),
     (["table1", "out=x", "steps=many"], "steps='many'"),
     (["table1", "out=x", "protocol=theirs"], "protocol='theirs' is not allowed"),
+    (["table1", "out=x", "envs=gym/hopper", "runs=hopper-sac"],
+     "runs='hopper-sac' is not allowed; allowed: a comma-separated subset of gym-hopper-sac,"),
     (["tables"], "usage: python -m ctjax.reproduce"),
     (["report", "missing"], "'missing' is not a directory"),
     (["report", "."], "no finished run under '.'"),
@@ -69,6 +71,15 @@ def test_bad_study_input_is_one_line_and_writes_nothing(argv, message, tmp_path,
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
     assert not any(tmp_path.iterdir())
+
+
+def test_runs_keeps_the_named_runs_of_the_envs_and_learners():
+    options, planned = reproduce.planned_runs(
+        ["out=x", "envs=gym/hopper,gym/walker", "runs=gym-walker-td3,gym-hopper-sac", "steps=9"])
+    assert [r.name for r in planned] == ["gym-hopper-sac", "gym-walker-td3"]
+    assert planned[1].argv[-1] == "steps=9" and "env=gym/walker" in planned[1].argv
+    _, every = reproduce.planned_runs(["out=x", "envs=gym/hopper,gym/walker"])
+    assert len(every) == 4
 
 
 def test_the_visible_gpus_are_the_study_s():
