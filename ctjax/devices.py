@@ -29,18 +29,25 @@ AXIS = "members"
 
 
 
-def join_hosts(environ: Mapping[str, str] = os.environ) -> bool:
-    """Calls ``jax.distributed.initialize()`` when the environment describes several processes:
-    ``JAX_COORDINATOR_ADDRESS`` (with ``JAX_NUM_PROCESSES`` and ``JAX_PROCESS_ID``), or a Slurm
-    or Open MPI launch of more than one task. Returns whether it did."""
+def host_arguments(environ: Mapping[str, str]) -> dict[str, int] | None:
+    """The arguments of ``jax.distributed.initialize()`` when the environment describes several
+    processes: ``JAX_COORDINATOR_ADDRESS`` (with ``JAX_NUM_PROCESSES`` and ``JAX_PROCESS_ID``),
+    or a Slurm or Open MPI launch of more than one task; ``None`` for a single process."""
     counts = [environ.get("SLURM_NTASKS", "1"), environ.get("OMPI_COMM_WORLD_SIZE", "1")]
-    launched = "JAX_COORDINATOR_ADDRESS" in environ or any(int(c) > 1 for c in counts)
-    if not launched or jax.distributed.is_initialized():
+    if "JAX_COORDINATOR_ADDRESS" not in environ and all(int(c) <= 1 for c in counts):
+        return None
+    return {name: int(environ[variable]) for name, variable in
+            (("num_processes", "JAX_NUM_PROCESSES"), ("process_id", "JAX_PROCESS_ID"))
+            if variable in environ}
+
+
+def join_hosts(environ: Mapping[str, str] = os.environ) -> bool:
+    """Joins the other processes (:func:`host_arguments`) unless this is the only one or it has
+    joined already. Returns whether it did."""
+    arguments = host_arguments(environ)
+    if arguments is None or jax.distributed.is_initialized():
         return False
-    explicit = {name: int(environ[variable]) for name, variable in
-                (("num_processes", "JAX_NUM_PROCESSES"), ("process_id", "JAX_PROCESS_ID"))
-                if variable in environ}
-    jax.distributed.initialize(**explicit)
+    jax.distributed.initialize(**arguments)
     return True
 
 

@@ -88,9 +88,11 @@ class Compiling:
     caller, and so the accelerator, sat idle for the compiler: the lowering here and the waits
     in ``get`` (``get(key, running=arrays)`` first waits for ``arrays``, still being computed,
     and leaves that time out). ``compile_s`` is the wall time from the first lowering to the
-    last compile finished (once ``done``)."""
+    last compile finished (once ``done``). ``lower`` makes a key's lowered program
+    (:func:`lowered_program`'s arguments)."""
 
-    def __init__(self, trainer, keys, like, params, sharding, ready: dict):
+    def __init__(self, trainer, keys, like, params, sharding, ready: dict,
+                 lower=lowered_program):
         self.ready, self.waited_s = ready, 0.0
         self.missing = in_lowering_order(set(keys) - ready.keys())
         self._started = self._finished = time.perf_counter()
@@ -101,7 +103,7 @@ class Compiling:
         backend, xla_flags = jax.default_backend(), os.environ.get("XLA_FLAGS", "")
         try:
             for key in self.missing:
-                lowered = lowered_program(trainer, key, like, params, sharding)
+                lowered = lower(trainer, key, like, params, sharding)
                 after = next((future for (phase, _), future in self._futures.items()
                               if phase == COMPILED_AFTER.get(key[0])), None)
                 options = compile_options(key[0], backend, xla_flags)

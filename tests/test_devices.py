@@ -74,13 +74,12 @@ def test_more_devices_than_exist_is_a_config_error():
         devices.member_sharding(64, 64)
 
 
-def test_hosts_join_only_when_a_launcher_describes_several_processes(monkeypatch):
-    calls = []
-    monkeypatch.setattr(devices.jax.distributed, "initialize", lambda **kw: calls.append(kw))
-    monkeypatch.setattr(devices.jax.distributed, "is_initialized", lambda: False)
-    assert not devices.join_hosts({})
-    assert not devices.join_hosts({"SLURM_NTASKS": "1"})
-    assert devices.join_hosts({"SLURM_NTASKS": "4"})
-    assert devices.join_hosts({"JAX_COORDINATOR_ADDRESS": "10.0.0.1:1234",
-                               "JAX_NUM_PROCESSES": "2", "JAX_PROCESS_ID": "1"})
-    assert calls == [{}, {"num_processes": 2, "process_id": 1}]
+def test_hosts_join_only_when_a_launcher_describes_several_processes():
+    assert devices.host_arguments({}) is None
+    assert devices.host_arguments({"SLURM_NTASKS": "1", "OMPI_COMM_WORLD_SIZE": "1"}) is None
+    assert devices.host_arguments({"SLURM_NTASKS": "4"}) == {}
+    assert devices.host_arguments({"OMPI_COMM_WORLD_SIZE": "2"}) == {}
+    assert devices.host_arguments({"JAX_COORDINATOR_ADDRESS": "10.0.0.1:1234",
+                                   "JAX_NUM_PROCESSES": "2", "JAX_PROCESS_ID": "1"}) == {
+        "num_processes": 2, "process_id": 1}
+    assert not devices.join_hosts({})  # a single process joins nobody

@@ -22,23 +22,24 @@ class _Lowered:
         return f"executable {self.key}"
 
 
+class _Lowering(dict):
+    """A ``lower`` for :class:`programs.Compiling` that keeps each key's stand-in program."""
+
+    def __call__(self, trainer, key, like, params, sharding):
+        self[key] = _Lowered(key)
+        return self[key]
+
+
 @pytest.fixture
-def lowered(monkeypatch):
-    made = {}
-
-    def lower(trainer, key, like, params, sharding):
-        made[key] = _Lowered(key)
-        return made[key]
-
-    monkeypatch.setattr(programs, "lowered_program", lower)
-    return made
+def lowered():
+    return _Lowering()
 
 
 KEYS = {("evaluate", None), ("learn", 40), ("warmup", 40), ("init", None)}
 
 
 def test_programs_are_lowered_learning_first_and_evaluation_last(lowered):
-    compiling = programs.Compiling(None, KEYS, None, None, None, {})
+    compiling = programs.Compiling(None, KEYS, None, None, None, {}, lower=lowered)
     assert list(lowered) == [("learn", 40), ("init", None), ("warmup", 40), ("evaluate", None)]
     assert compiling.missing == list(lowered)
     for program in lowered.values():
@@ -54,7 +55,7 @@ def test_a_longer_learning_chunk_the_run_needs_first_is_lowered_first():
 
 def test_a_program_is_ready_while_the_learning_program_still_compiles(lowered):
     ready = {}
-    compiling = programs.Compiling(None, KEYS, None, None, None, ready)
+    compiling = programs.Compiling(None, KEYS, None, None, None, ready, lower=lowered)
     lowered["init", None].release.set()
     assert compiling.get(("init", None)) == "executable ('init', None)"
     assert not compiling.done and ("learn", 40) not in ready
@@ -66,7 +67,7 @@ def test_a_program_is_ready_while_the_learning_program_still_compiles(lowered):
 
 
 def test_the_wait_for_a_program_still_compiling_is_counted(lowered):
-    compiling = programs.Compiling(None, KEYS, None, None, None, {})
+    compiling = programs.Compiling(None, KEYS, None, None, None, {}, lower=lowered)
     lowered["init", None].release.set()
     compiling.get(("init", None))
     before = compiling.waited_s
@@ -83,14 +84,14 @@ def test_the_wait_for_a_program_still_compiling_is_counted(lowered):
 def test_programs_already_compiled_are_neither_lowered_nor_waited_for(lowered):
     ready = {("learn", 40): "cached", ("evaluate", None): "cached too"}
     compiling = programs.Compiling(None, {("learn", 40), ("evaluate", None)}, None, None, None,
-                                   ready)
+                                   ready, lower=lowered)
     assert lowered == {} and compiling.missing == [] and compiling.done
     assert compiling.get(("learn", 40)) == "cached"
     assert compiling.waited_s == 0 and compiling.compile_s == 0
 
 
 def test_the_evaluation_compiles_only_once_the_learning_program_has(lowered):
-    compiling = programs.Compiling(None, KEYS, None, None, None, {})
+    compiling = programs.Compiling(None, KEYS, None, None, None, {}, lower=lowered)
     for key in [("init", None), ("warmup", 40), ("evaluate", None)]:
         lowered[key].release.set()
     assert compiling.get(("warmup", 40)) == "executable ('warmup', 40)"
