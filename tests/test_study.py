@@ -74,7 +74,7 @@ def test_bad_study_input_is_one_line_and_writes_nothing(argv, message, tmp_path,
 
 
 def test_runs_keeps_the_named_runs_of_the_envs_and_learners():
-    options, planned = reproduce.planned_runs(
+    _, planned = reproduce.planned_runs(
         ["out=x", "envs=gym/hopper,gym/walker", "runs=gym-walker-td3,gym-hopper-sac", "steps=9"])
     assert [r.name for r in planned] == ["gym-hopper-sac", "gym-walker-td3"]
     assert planned[1].argv[-1] == "steps=9" and "env=gym/walker" in planned[1].argv
