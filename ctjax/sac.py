@@ -11,7 +11,7 @@ import jax.numpy as jnp
 import optax
 from flax import struct
 
-from ctjax.agent import Agent, gradient_step, polyak
+from ctjax.agent import Agent, critic_update, gradient_step
 from ctjax.buffer import Transition
 from ctjax.networks import TanhGaussianActor, TwinCritic, tanh_gaussian_mode
 
@@ -51,23 +51,13 @@ def make_sac(obs_size: int, action_size: int, hidden: tuple[int, ...], lr: float
     def explore(state: SACState, obs: jax.Array, key: jax.Array) -> jax.Array:
         return actor.apply(state.actor, obs).sample(seed=key)
 
-    def critic_loss(critic_params, state: SACState, batch: Transition, key: jax.Array):
+    def td_target(state: SACState, batch: Transition, key: jax.Array) -> jax.Array:
+        """The soft value of the next state; ``key`` draws the next-state actions."""
         next_action, next_log_prob = actor.apply(state.actor, batch.next_obs).sample_and_log_prob(
             seed=key)
         next_q = critic.apply(state.target_critic, batch.next_obs, next_action).min(axis=0)
         soft_value = next_q - jnp.exp(state.log_alpha) * next_log_prob
-        target = batch.reward + gamma * (1.0 - batch.terminated) * soft_value
-        q = critic.apply(critic_params, batch.obs, batch.action)
-        loss = jnp.mean(jnp.square(q - jax.lax.stop_gradient(target)), axis=1).sum()
-        return loss, jnp.mean(q)
-
-    def update_critic(state: SACState, batch: Transition, key: jax.Array):
-        """One critic step on batch [B, ...]; ``key`` draws the next-state actions."""
-        params, opt_state, loss, q_mean = gradient_step(
-            critic_loss, state.critic, state.critic_opt, optimizer, state, batch, key)
-        state = state.replace(critic=params, critic_opt=opt_state,
-                              target_critic=polyak(state.target_critic, params, tau))
-        return state, {"critic_loss": loss, "q_mean": q_mean}
+        return batch.reward + gamma * (1.0 - batch.terminated) * soft_value
 
     def actor_loss(actor_params, state: SACState, obs: jax.Array, key: jax.Array):
         action, log_prob = actor.apply(actor_params, obs).sample_and_log_prob(seed=key)
@@ -88,5 +78,6 @@ def make_sac(obs_size: int, action_size: int, hidden: tuple[int, ...], lr: float
         return state, {"actor_loss": loss, "alpha_loss": temp_loss,
                        "alpha": jnp.exp(log_alpha), "entropy": -jnp.mean(log_prob)}
 
-    return Agent(init=init, act=act, explore=explore, update_critic=update_critic,
+    return Agent(init=init, act=act, explore=explore,
+                 update_critic=critic_update(critic, td_target, optimizer, tau),
                  update_actor=update_actor, policy_delay=1)

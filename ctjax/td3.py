@@ -12,7 +12,7 @@ import jax.numpy as jnp
 import optax
 from flax import struct
 
-from ctjax.agent import Agent, gradient_step, polyak
+from ctjax.agent import Agent, critic_update, gradient_step, polyak
 from ctjax.buffer import Transition
 from ctjax.networks import DeterministicActor, TwinCritic
 
@@ -52,24 +52,14 @@ def make_td3(obs_size: int, action_size: int, hidden: tuple[int, ...], lr: float
         noise = explore_noise * jax.random.normal(key, action.shape)
         return jnp.clip(action + noise, -1.0, 1.0)
 
-    def critic_loss(critic_params, state: TD3State, batch: Transition, key: jax.Array):
+    def td_target(state: TD3State, batch: Transition, key: jax.Array) -> jax.Array:
+        """The target policy's smoothed next action's value; ``key`` draws the smoothing."""
         next_action = actor.apply(state.target_actor, batch.next_obs)
         noise = jnp.clip(target_noise * jax.random.normal(key, next_action.shape),
                          -noise_clip, noise_clip)
         next_action = jnp.clip(next_action + noise, -1.0, 1.0)
         next_q = critic.apply(state.target_critic, batch.next_obs, next_action).min(axis=0)
-        target = batch.reward + gamma * (1.0 - batch.terminated) * next_q
-        q = critic.apply(critic_params, batch.obs, batch.action)
-        loss = jnp.mean(jnp.square(q - jax.lax.stop_gradient(target)), axis=1).sum()
-        return loss, jnp.mean(q)
-
-    def update_critic(state: TD3State, batch: Transition, key: jax.Array):
-        """One critic step on batch [B, ...]; ``key`` draws the target-smoothing noise."""
-        params, opt_state, loss, q_mean = gradient_step(
-            critic_loss, state.critic, state.critic_opt, optimizer, state, batch, key)
-        state = state.replace(critic=params, critic_opt=opt_state,
-                              target_critic=polyak(state.target_critic, params, tau))
-        return state, {"critic_loss": loss, "q_mean": q_mean}
+        return batch.reward + gamma * (1.0 - batch.terminated) * next_q
 
     def actor_loss(actor_params, state: TD3State, obs: jax.Array):
         q = critic.apply(state.critic, obs, actor.apply(actor_params, obs))[0]
@@ -84,5 +74,6 @@ def make_td3(obs_size: int, action_size: int, hidden: tuple[int, ...], lr: float
                               target_actor=polyak(state.target_actor, params, tau))
         return state, {"actor_loss": loss}
 
-    return Agent(init=init, act=act, explore=explore, update_critic=update_critic,
+    return Agent(init=init, act=act, explore=explore,
+                 update_critic=critic_update(critic, td_target, optimizer, tau),
                  update_actor=update_actor, policy_delay=policy_delay)
