@@ -42,15 +42,16 @@ def gradient_step(loss_fn: Callable, params: Any, opt_state: optax.OptState,
     return optax.apply_updates(params, updates), opt_state, loss, aux
 
 
-def critic_update(critic: Any, td_target: Callable, optimizer: optax.GradientTransformation,
-                  tau: float) -> Callable:
-    """``update_critic`` for twin critics that regress on ``td_target(state, batch, key) ->
-    [B]``, the one part in which SAC and TD3 differ: one optimiser step on the summed mean
-    squared TD errors of both critics, then the target critics move by polyak."""
+def critic_update(critic: Any, next_value: Callable, optimizer: optax.GradientTransformation,
+                  gamma: float, tau: float) -> Callable:
+    """``update_critic`` for twin critics regressing on ``r + gamma (1 - terminated) V(s')``,
+    where ``next_value(state, batch, key) -> [B]`` is ``V(s')``, the one part in which SAC and
+    TD3 differ: one optimiser step on the summed mean squared TD errors of both critics, then
+    the target critics move by polyak."""
     def critic_loss(critic_params, state, batch: Transition, key: jax.Array):
-        target = jax.lax.stop_gradient(td_target(state, batch, key))
+        target = batch.reward + gamma * (1.0 - batch.terminated) * next_value(state, batch, key)
         q = critic.apply(critic_params, batch.obs, batch.action)
-        return jnp.mean(jnp.square(q - target), axis=1).sum(), jnp.mean(q)
+        return jnp.mean(jnp.square(q - jax.lax.stop_gradient(target)), axis=1).sum(), jnp.mean(q)
 
     def update_critic(state, batch: Transition, key: jax.Array):
         params, opt_state, loss, q_mean = gradient_step(

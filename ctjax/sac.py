@@ -51,13 +51,12 @@ def make_sac(obs_size: int, action_size: int, hidden: tuple[int, ...], lr: float
     def explore(state: SACState, obs: jax.Array, key: jax.Array) -> jax.Array:
         return actor.apply(state.actor, obs).sample(seed=key)
 
-    def td_target(state: SACState, batch: Transition, key: jax.Array) -> jax.Array:
-        """The soft value of the next state; ``key`` draws the next-state actions."""
+    def next_value(state: SACState, batch: Transition, key: jax.Array) -> jax.Array:
+        """The next state's soft value; ``key`` draws the next-state actions."""
         next_action, next_log_prob = actor.apply(state.actor, batch.next_obs).sample_and_log_prob(
             seed=key)
         next_q = critic.apply(state.target_critic, batch.next_obs, next_action).min(axis=0)
-        soft_value = next_q - jnp.exp(state.log_alpha) * next_log_prob
-        return batch.reward + gamma * (1.0 - batch.terminated) * soft_value
+        return next_q - jnp.exp(state.log_alpha) * next_log_prob
 
     def actor_loss(actor_params, state: SACState, obs: jax.Array, key: jax.Array):
         action, log_prob = actor.apply(actor_params, obs).sample_and_log_prob(seed=key)
@@ -79,5 +78,5 @@ def make_sac(obs_size: int, action_size: int, hidden: tuple[int, ...], lr: float
                        "alpha": jnp.exp(log_alpha), "entropy": -jnp.mean(log_prob)}
 
     return Agent(init=init, act=act, explore=explore,
-                 update_critic=critic_update(critic, td_target, optimizer, tau),
+                 update_critic=critic_update(critic, next_value, optimizer, gamma, tau),
                  update_actor=update_actor, policy_delay=1)

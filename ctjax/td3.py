@@ -52,14 +52,13 @@ def make_td3(obs_size: int, action_size: int, hidden: tuple[int, ...], lr: float
         noise = explore_noise * jax.random.normal(key, action.shape)
         return jnp.clip(action + noise, -1.0, 1.0)
 
-    def td_target(state: TD3State, batch: Transition, key: jax.Array) -> jax.Array:
-        """The target policy's smoothed next action's value; ``key`` draws the smoothing."""
+    def next_value(state: TD3State, batch: Transition, key: jax.Array) -> jax.Array:
+        """The value of the target policy's smoothed next action; ``key`` draws the smoothing."""
         next_action = actor.apply(state.target_actor, batch.next_obs)
         noise = jnp.clip(target_noise * jax.random.normal(key, next_action.shape),
                          -noise_clip, noise_clip)
         next_action = jnp.clip(next_action + noise, -1.0, 1.0)
-        next_q = critic.apply(state.target_critic, batch.next_obs, next_action).min(axis=0)
-        return batch.reward + gamma * (1.0 - batch.terminated) * next_q
+        return critic.apply(state.target_critic, batch.next_obs, next_action).min(axis=0)
 
     def actor_loss(actor_params, state: TD3State, obs: jax.Array):
         q = critic.apply(state.critic, obs, actor.apply(actor_params, obs))[0]
@@ -75,5 +74,5 @@ def make_td3(obs_size: int, action_size: int, hidden: tuple[int, ...], lr: float
         return state, {"actor_loss": loss}
 
     return Agent(init=init, act=act, explore=explore,
-                 update_critic=critic_update(critic, td_target, optimizer, tau),
+                 update_critic=critic_update(critic, next_value, optimizer, gamma, tau),
                  update_actor=update_actor, policy_delay=policy_delay)
