@@ -90,8 +90,9 @@ def _title(ax, text: str, hidden: dict[str, str], shown: int) -> None:
 
 
 def _grid(rows: int, columns: int):
+    # at least two panels wide: one panel's width cannot hold the note above it or the legend
     fig, axes = plt.subplots(rows, columns, squeeze=False,
-                             figsize=(PANEL[0] * columns, PANEL[1] * rows + 0.8))
+                             figsize=(PANEL[0] * max(columns, 2), PANEL[1] * rows + 0.8))
     return fig, axes
 
 
