@@ -1,5 +1,6 @@
 """The Python API as the README shows it: its example runs as written, on tiny settings."""
 
+import ast
 import re
 import subprocess
 import sys
@@ -9,24 +10,25 @@ import numpy as np
 import pytest
 
 import ctjax
-from ctjax import config
 from tests.conftest import TINY, override
 
 README = Path(__file__).parents[1] / "README.md"
 
 
-def readme_example() -> str:
+def readme_example(*changes: str) -> str:
+    """The README's Python example, with ``changes`` set in the settings it parses."""
     section = README.read_text().split("## Python API", 1)[1]
-    return re.search(r"```python\n(.*?)```", section, re.DOTALL).group(1)
+    code = re.search(r"```python\n(.*?)```", section, re.DOTALL).group(1)
+    settings = re.search(r"Config\.parse\((\[.*?\])\)", code)
+    argv = override(ast.literal_eval(settings.group(1)), *changes)
+    return code[:settings.start(1)] + repr(argv) + code[settings.end(1):]
 
 
 @pytest.mark.xdist_group("hopper_run")  # the same program as conftest.hopper_run's
 def test_the_readme_example_trains_and_loads_each_seeds_score(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(ctjax.Config, "parse",
-                        classmethod(lambda cls, argv: config.parse(override(argv, *TINY))))
     namespace = {}
-    exec(readme_example(), namespace)
+    exec(readme_example(*TINY), namespace)
     run_dir, logs = namespace["run_dir"], namespace["logs"]
     assert run_dir.is_dir() and (run_dir / "summary.json").is_file()
     scores = logs.scores("sac_ct")
