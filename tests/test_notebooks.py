@@ -29,6 +29,12 @@ def test_notebook_runs_and_shows_the_table_and_figures(name, mode, monkeypatch):
     assert tables and any("| hopper |" in table for table in tables)
     if mode == "load":  # the committed study has runs of both task families
         assert any("### Gymnasium's v4 tasks on MJX" in table for table in tables)
+    if (name, mode) == ("table1.ipynb", "load"):  # and runs shorter than 200k, kept apart
+        (shorter,) = [table for table in tables if "## Runs shorter than" in table]
+        assert "| gym-hopper-sac | 130000 |" in shorter
+        (gym,) = [table for table in tables if "### Gymnasium's v4 tasks on MJX" in table]
+        sac = next(line for line in gym.splitlines() if line.startswith("| SAC |"))
+        assert sac.split(" | ")[3].startswith("not run")  # the hopper column of Table I
     if mode == "smoke":
         assert any("hopper-" in o.get("data", {}).get("text/plain", "") for o in outputs)
 
