@@ -100,8 +100,11 @@ def test_ctrl_c_checkpoints_at_the_segment_end_and_the_run_resumes_bit_identical
     assert process.returncode == 130, errors
     assert "Traceback" not in errors and f"resume={stopped}" in output
     summary = json.loads((stopped / "summary.json").read_text())
-    assert (summary["finished"], summary["step"], summary["stopped"]) == (False, 80, "SIGINT")
-    assert checkpoint.latest(stopped) == 80
+    assert (summary["finished"], summary["stopped"]) == (False, "SIGINT")
+    # the end of the segment the signal came in: the warm-up's, if it came before the first
+    # learning chunk began (a slow machine), else that chunk's
+    assert summary["step"] in (40, 80)
+    assert checkpoint.latest(stopped) == summary["step"]
     assert main([f"resume={stopped}"]) == 0
     assert _logs(stopped) == _logs(out)
 
