@@ -1,4 +1,4 @@
-"""Runs, resumes and reports the paper's study.
+r"""Runs, resumes and reports the paper's study.
 
     python -m ctjax.reproduce table1 out=runs/paper seeds=10          # every run, or the rest
     python -m ctjax.reproduce table1 out=runs/paper envs=hopper,ant learners=sac time_limit=540
