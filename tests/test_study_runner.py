@@ -3,7 +3,11 @@ worker, the resume, MPS's faults and its absence. The runs are stand-in processe
 Python script per run) so that no program compiles; the runner cannot tell them apart."""
 
 import json
+import os
+import signal
 import sys
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -113,6 +117,21 @@ def test_without_mps_it_says_so_and_runs_one_program_per_card(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 0 and "CUDA MPS could not start" in err and err.count("MPS") == 1
     assert _schedule(tmp_path)[0]["workers"] == [{"gpu": "0", "memory_fraction": None}]
+
+
+def test_ctrl_c_stops_the_running_run_starts_no_other_and_stops_the_daemon(tmp_path):
+    daemon = FakeDaemon()
+    interrupt = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+    interrupt.start()
+    began = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_study(tmp_path, _plan("a", "b"), [runner.Worker(None, 0.4)], poll_s=0.05,
+                         daemon=daemon, make_command=_fake_command({}, seconds=30.0))
+    assert time.monotonic() - began < 10  # "a" was terminated, not waited for
+    assert daemon.calls == ["start", "stop"]
+    call, = _schedule(tmp_path)
+    assert [(r["run"], r["exit"]) for r in call["runs"]] == [("a", -signal.SIGTERM)]
+    assert not (tmp_path / "b").exists()
 
 
 def test_the_longest_program_starts_first():

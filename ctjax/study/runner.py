@@ -148,6 +148,105 @@ def _now() -> str:
     return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
 
 
+class _Pool:
+    """What the workers of one call share: the runs left (``queue``, in order), those running,
+    each finished run's schedule entry, and the runs that failed."""
+
+    def __init__(self, out: Path, queue: list[study.StudyRun], states: dict[str, str],
+                 daemon: mps.Daemon | None, make_command: Callable[..., list[str]],
+                 deadline: float | None):
+        self.out, self.queue, self.states = out, queue, states
+        self.daemon, self.make_command, self.deadline = daemon, make_command, deadline
+        self.running: dict[str, subprocess.Popen] = {}
+        self.history: list[dict] = []
+        self.failed: list[str] = []
+        self.restarts = 0
+        self.lock = threading.Lock()
+
+    def work(self, slot: Worker) -> None:
+        """Runs the queue's next run on ``slot`` until the queue is empty or the time is up."""
+        while True:
+            with self.lock:
+                left = None if self.deadline is None else self.deadline - time.monotonic()
+                if not self.queue or (left is not None and left <= 0):
+                    return
+                run = self.queue.pop(0)
+            self._run(run, slot, left)
+
+    def _run(self, run: study.StudyRun, slot: Worker, left: float | None) -> None:
+        run_dir, log_path = self.out / run.name, self.out / "logs" / f"{run.name}.log"
+        state = study.status(run_dir)
+        if state == "pending" and run_dir.exists():  # killed before its first checkpoint
+            shutil.rmtree(run_dir)
+        env = {**os.environ, **slot.environ(), **(self.daemon.environ() if self.daemon else {})}
+        entry = {"run": run.name, "worker": slot.name, "start": _now(), "from": state}
+        with log_path.open("a") as log:
+            process = subprocess.Popen(self.make_command(self.out, run, state, left),
+                                       stdout=log, stderr=subprocess.STDOUT, env=env)
+            with self.lock:
+                self.running[run.name] = process
+            code = process.wait()
+        faulted = (code != 0 and self.daemon is not None
+                   and mps.client_fault(study.tail(log_path, 16384)))
+        with self.lock:
+            self.running.pop(run.name)
+            self.states[run.name] = study.status(run_dir)
+            entry.update(end=_now(), exit=code, outcome=self.states[run.name])
+            self.history.append(entry)
+            if faulted and self.restarts < MPS_RESTARTS:
+                self.restarts += 1
+                entry["outcome"] = "mps fault: run again"
+                self.daemon.restart()
+                self.queue.insert(0, run)
+            elif code != 0:
+                self.failed.append(run.name)
+
+    def describe(self) -> str:
+        with self.lock:
+            done = sum(state == "done" for state in self.states.values())
+            return f"done {done}, running {','.join(self.running) or '-'}, left {len(self.queue)}"
+
+    def stop(self) -> None:
+        """Starts no more runs and asks the running ones to stop: each checkpoints at its
+        segment's end and exits."""
+        with self.lock:
+            self.queue.clear()
+            for process in self.running.values():
+                process.terminate()
+
+
+def _start_daemon(daemon: mps.Daemon | None, workers: list[Worker]
+                  ) -> tuple[mps.Daemon | None, list[Worker]]:
+    """``daemon`` started, and ``workers``; where it cannot start, no daemon and one worker
+    per card, said in one line."""
+    if daemon is None:
+        return None, workers
+    try:
+        daemon.start()
+    except mps.MPSError as error:
+        print(f"ctjax: CUDA MPS could not start ({error}); running one program per card "
+              "at a time", file=sys.stderr)
+        return None, [Worker(gpu, None) for gpu in dict.fromkeys(w.gpu for w in workers)]
+    return daemon, workers
+
+
+def _watch(pool: _Pool, threads: list[threading.Thread], bar: tqdm, logged: Callable[[], int],
+           poll_s: float) -> None:
+    """Moves ``bar`` to the member-steps the runs have logged until every worker is done. The
+    pace counts from the first learning row this call sees: before it, the runs only compiled
+    and took their warm-ups."""
+    paced_from = None  # (time, member-steps) of the first learning this call saw
+    while any(thread.is_alive() for thread in threads):
+        time.sleep(poll_s)
+        now, so_far = time.monotonic(), logged()
+        if paced_from is None and so_far > bar.n:
+            paced_from = (now, so_far)
+        shown = ([learning_pace(so_far - paced_from[1], now - paced_from[0], bar.total - so_far)]
+                 if paced_from is not None and so_far > paced_from[1] else [])
+        bar.set_postfix_str(", ".join([*shown, pool.describe()]), refresh=False)
+        bar.update(so_far - bar.n)
+
+
 def run_study(out: Path, planned: list[study.StudyRun], workers: list[Worker],
               time_limit: float | None = None, poll_s: float = 5.0,
               daemon: mps.Daemon | None = None,
@@ -158,85 +257,21 @@ def run_study(out: Path, planned: list[study.StudyRun], workers: list[Worker],
     began, started_at = time.monotonic(), _now()
     programs = {r.name: parse([*r.argv, "out=unused"]).program for r in planned}
     states = {r.name: study.status(out / r.name) for r in planned}
-    queue = [r for r in planned if states[r.name] != "done"]
-    running: dict[str, subprocess.Popen] = {}
-    failed: list[str] = []
-    history: list[dict] = []
-    restarts = [0]
-    lock = threading.Lock()
     (out / "logs").mkdir(parents=True, exist_ok=True)
-    if daemon is not None:
-        try:
-            daemon.start()
-        except mps.MPSError as error:
-            print(f"ctjax: CUDA MPS could not start ({error}); running one program per card "
-                  "at a time", file=sys.stderr)
-            daemon = None
-            workers = [Worker(gpu, None) for gpu in dict.fromkeys(w.gpu for w in workers)]
-
-    def worker(slot: Worker):
-        while True:
-            with lock:
-                left = None if time_limit is None else time_limit - (time.monotonic() - began)
-                if not queue or (left is not None and left <= 0):
-                    return
-                run = queue.pop(0)
-            run_dir, log_path = out / run.name, out / "logs" / f"{run.name}.log"
-            state = study.status(run_dir)
-            if state == "pending" and run_dir.exists():  # killed before its first checkpoint
-                shutil.rmtree(run_dir)
-            env = {**os.environ, **slot.environ(), **(daemon.environ() if daemon else {})}
-            entry = {"run": run.name, "worker": slot.name, "start": _now(), "from": state}
-            with log_path.open("a") as log:
-                process = subprocess.Popen(make_command(out, run, state, left), stdout=log,
-                                           stderr=subprocess.STDOUT, env=env)
-                with lock:
-                    running[run.name] = process
-                code = process.wait()
-            faulted = (code != 0 and daemon is not None
-                       and mps.client_fault(study.tail(log_path, 16384)))
-            with lock:
-                running.pop(run.name)
-                states[run.name] = study.status(run_dir)
-                entry.update(end=_now(), exit=code, outcome=states[run.name])
-                history.append(entry)
-                if faulted and restarts[0] < MPS_RESTARTS:
-                    restarts[0] += 1
-                    entry["outcome"] = "mps fault: run again"
-                    daemon.restart()
-                    queue.insert(0, run)
-                elif code != 0:
-                    failed.append(run.name)
-
-    total = sum(learning_size(program) for program in programs.values())
+    daemon, workers = _start_daemon(daemon, workers)
+    pool = _Pool(out, [r for r in planned if states[r.name] != "done"], states, daemon,
+                 make_command, None if time_limit is None else began + time_limit)
     logged = lambda: sum(learned(out / r.name, programs[r.name]) for r in planned)
-    # The pace counts from the first learning row this call sees: before it, the runs only
-    # compiled and took their warm-ups.
-    bar = tqdm(total=total, initial=logged(), unit="member-step", unit_scale=True,
-               dynamic_ncols=True, desc="study", bar_format=BAR_FORMAT)
-    paced_from = None  # (time, member-steps) of the first learning this call saw
-    threads = [threading.Thread(target=worker, args=(slot,), daemon=True) for slot in workers]
+    bar = tqdm(total=sum(learning_size(program) for program in programs.values()),
+               initial=logged(), unit="member-step", unit_scale=True, dynamic_ncols=True,
+               desc="study", bar_format=BAR_FORMAT)
+    threads = [threading.Thread(target=pool.work, args=(slot,), daemon=True) for slot in workers]
     try:
         for thread in threads:
             thread.start()
-        while any(thread.is_alive() for thread in threads):
-            time.sleep(poll_s)
-            now, so_far = time.monotonic(), logged()
-            if paced_from is None and so_far > bar.n:
-                paced_from = (now, so_far)
-            shown = ([learning_pace(so_far - paced_from[1], now - paced_from[0], total - so_far)]
-                     if paced_from is not None and so_far > paced_from[1] else [])
-            with lock:
-                done = sum(state == "done" for state in states.values())
-                shown.append(f"done {done}, running {','.join(running) or '-'}, "
-                             f"left {len(queue)}")
-            bar.set_postfix_str(", ".join(shown), refresh=False)
-            bar.update(so_far - bar.n)
+        _watch(pool, threads, bar, logged, poll_s)
     except KeyboardInterrupt:
-        with lock:
-            queue.clear()
-            for process in running.values():
-                process.terminate()  # each checkpoints at its segment's end and exits
+        pool.stop()
         for thread in threads:
             thread.join()
         raise
@@ -244,15 +279,15 @@ def run_study(out: Path, planned: list[study.StudyRun], workers: list[Worker],
         bar.close()
         if daemon is not None:
             daemon.stop()
-        _record(out, started_at, time.monotonic() - began, workers, history)
+        _record(out, started_at, time.monotonic() - began, workers, pool.history)
     done = [name for name, state in states.items() if state == "done"]
     print(f"ctjax: {len(done)} of {len(planned)} runs done under {out}")
-    for name in failed:
+    for name in pool.failed:
         print(f"ctjax: error: run {name} failed; see {out / 'logs' / (name + '.log')}; "
               "the next call resumes it", file=sys.stderr)
-    if len(done) < len(planned) and not failed:
+    if len(done) < len(planned) and not pool.failed:
         print(f"ctjax: continue with: python -m ctjax.reproduce table1 out={out}")
-    return 1 if failed else 0
+    return 1 if pool.failed else 0
 
 
 def _record(out: Path, started_at: str, makespan_s: float, workers: list[Worker],
