@@ -161,6 +161,7 @@ class _Pool:
         self.history: list[dict] = []
         self.failed: list[str] = []
         self.restarts = 0
+        self.stopping = False
         self.lock = threading.Lock()
 
     def work(self, slot: Worker) -> None:
@@ -185,6 +186,8 @@ class _Pool:
                                        stdout=log, stderr=subprocess.STDOUT, env=env)
             with self.lock:
                 self.running[run.name] = process
+                if self.stopping:  # started as stop() ran: it would not have seen this one
+                    process.terminate()
             code = process.wait()
         faulted = (code != 0 and self.daemon is not None
                    and mps.client_fault(study.tail(log_path, 16384)))
@@ -210,6 +213,7 @@ class _Pool:
         """Starts no more runs and asks the running ones to stop: each checkpoints at its
         segment's end and exits."""
         with self.lock:
+            self.stopping = True
             self.queue.clear()
             for process in self.running.values():
                 process.terminate()
