@@ -196,7 +196,7 @@ class _Pool:
             self.states[run.name] = study.status(run_dir)
             entry.update(end=_now(), exit=code, outcome=self.states[run.name])
             self.history.append(entry)
-            if faulted and self.restarts < MPS_RESTARTS:
+            if faulted and not self.stopping and self.restarts < MPS_RESTARTS:
                 self.restarts += 1
                 entry["outcome"] = "mps fault: run again"
                 self.daemon.restart()
