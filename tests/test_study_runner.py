@@ -142,6 +142,15 @@ def test_the_longest_program_starts_first():
     assert ordered.index("hopper-sac") < ordered.index("hopper-td3")  # 90 members against 20
 
 
+def test_the_authors_schedule_counts_twice_the_loop_iterations():
+    planned = [*study.runs(("hopper",), ("td3",), seeds=10),
+               *study.runs(("hopper",), ("sac",), seeds=10, protocol="authors-")]
+    programs = [parse([*run.argv, "out=unused"]).program for run in planned]
+    assert [p.members for p in programs] == [20, 20]
+    ordered = [run.name for run in runner.longest_first(planned, programs, "gpu")]
+    assert ordered == ["authors-hopper-sac", "hopper-td3"]  # an update or a step per iteration
+
+
 def test_the_default_worker_count_follows_the_card_and_the_programs():
     programs = [parse([*run.argv, "out=unused"]).program
                 for run in study.runs(study.ENVS, study.LEARNERS, seeds=10)]

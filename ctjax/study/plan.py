@@ -83,13 +83,17 @@ class StudyRun:
     argv: tuple[str, ...]  # the training overrides, without out=
 
 
-def estimated_s(env: str, impl: str, members: int, steps: int) -> float:
+def estimated_s(env: str, impl: str, members: int, steps: int,
+                updates: str = "per_step") -> float:
     """The learning time a program of ``members`` is expected to take for ``steps`` under
     ``impl`` (jax or warp): :data:`STEP_MS` interpolated linearly in the members; a pair not
-    timed counts as the slowest."""
+    timed counts as the slowest. Under ``updates="per_episode"`` each loop iteration steps the
+    env or pays one update, so ``steps`` env steps take about twice as many iterations, each
+    costing what a step of the per-step schedule does (both branches are computed)."""
     at_20, at_90 = STEP_MS.get((env, impl), max(STEP_MS.values(), key=lambda ms: ms[0]))
     at_90 = at_20 if at_90 is None else at_90
-    return steps * (at_20 + (at_90 - at_20) * (members - 20) / 70) / 1000
+    iterations = 2 * steps if updates == "per_episode" else steps
+    return iterations * (at_20 + (at_90 - at_20) * (members - 20) / 70) / 1000
 
 
 def program_bytes(env: str, members: int, capacity: int) -> int:

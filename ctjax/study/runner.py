@@ -139,8 +139,8 @@ def longest_first(planned: list[study.StudyRun], programs: list[ProgramConfig],
                                    members=program.members)
         except physics.PhysicsError:  # the run itself will say so
             impl = "jax"
-        return study.estimated_s(run.env, impl, program.members,
-                                 program.steps)
+        return study.estimated_s(run.env, impl, program.members, program.steps,
+                                 program.train.updates)
     return [run for run, _ in sorted(zip(planned, programs), key=cost, reverse=True)]
 
 
