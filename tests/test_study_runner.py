@@ -119,7 +119,17 @@ def test_without_mps_it_says_so_and_runs_one_program_per_card(tmp_path, capsys):
     assert _schedule(tmp_path)[0]["workers"] == [{"gpu": "0", "memory_fraction": None}]
 
 
-def test_ctrl_c_stops_the_running_run_starts_no_other_and_stops_the_daemon(tmp_path):
+@pytest.fixture
+def ctrl_c_raises():
+    """SIGINT raises KeyboardInterrupt, as a shell's Ctrl-C does in a foreground process: a
+    test process started in the background (or an xdist worker) may inherit SIGINT ignored."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_stops_the_running_run_starts_no_other_and_stops_the_daemon(tmp_path,
+                                                                           ctrl_c_raises):
     daemon = FakeDaemon()
     interrupt = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
     interrupt.start()
