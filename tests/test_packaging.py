@@ -32,7 +32,8 @@ def test_the_wheel_holds_every_module(tmp_path):
 
 
 # Each lock, and the extras of pyproject.toml it resolves beside the core dependencies.
-LOCKS = {"cpu.txt": ("test", "report", "gym", "plot"), "gpu.txt": ("cuda13", "gym", "report")}
+LOCKS = {"cpu.txt": ("test", "report", "gym", "plot"), "gpu.txt": ("cuda13", "gym", "report"),
+         "gpu-mjx42.txt": ("cuda13", "gym", "report")}
 
 
 def _pins(lock: Path) -> dict[str, str]:

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Wheels for an offline GPU machine whose image has Python 3.12 with jax (CUDA), flax, optax,
 # chex, orbax-checkpoint, numpy, scipy, tqdm, matplotlib and pandas but not the packages below:
-# each at the version requirements/gpu.txt locks, into DEST (default .whl/).
-#   tools/device-wheels.sh [DEST]
+# each at the version LOCK pins (default requirements/gpu.txt; requirements/gpu-mjx42.txt for
+# mujoco-mjx 4.2), into DEST (default .whl/).
+#   tools/device-wheels.sh [DEST] [LOCK]
 # Then, there: python3 -m pip install --no-index --no-deps --target /tmp/site DEST/*.whl
 # and PYTHONPATH=/tmp/site:$PWD. warp-lang's wheel is about 150 MB.
 set -euo pipefail
 dest=${1:-.whl}
-lock="$(dirname "$0")/../requirements/gpu.txt"
+lock=${2:-"$(dirname "$0")/../requirements/gpu.txt"}
 missing="mujoco mujoco-core mujoco-mjx warp-lang brax distrax gymnasium farama-notifications
   glfw trimesh jaxopt ml-collections tensorboardx tfp-nightly dm-tree gast decorator"
 mkdir -p "$dest"
