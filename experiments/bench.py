@@ -478,9 +478,9 @@ def main() -> None:
                          "(throughput, compile: the run's eval.every, beside which the "
                          "evaluation compiles; stages, brax: 1000)")
     program.add_argument("--devices", type=int, default=0)
-    program.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
+    program.add_argument("--set", nargs="*", action="extend", default=[], metavar="KEY=VALUE",
                          help="config overrides, as on the training command line "
-                         "(e.g. physics.impl=warp physics.iterations=2)")
+                         "(e.g. physics.impl=warp physics.iterations=2); repeated --set add up")
     throughput_tool = tools.add_parser("throughput", parents=[program], help=throughput.__doc__)
     throughput_tool.add_argument("--members", default="16")
     throughput_tool.add_argument("--full-eval", default="16", help="member counts at which a "
