@@ -8,6 +8,8 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
+from ctjax.study.plan import STEPS
+
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 PAPER = NOTEBOOKS.parent / "experiments" / "results" / "paper"
 
@@ -31,18 +33,18 @@ def test_notebook_runs_and_shows_the_table_and_figures(name, mode, monkeypatch):
     assert tables and any("| hopper |" in table for table in tables)
     if mode == "load":  # the committed study has runs of both task families
         assert any("### Gymnasium's v4 tasks on MJX" in table for table in tables)
-    if (name, mode) == ("table1.ipynb", "load"):  # runs shorter than 200k are kept apart
+    if (name, mode) == ("table1.ipynb", "load"):  # runs shorter than the protocol's are kept apart
         steps = {run.name: json.loads((run / "summary.json").read_text())["steps"]
                  for run in PAPER.glob("gym-*") if (run / "summary.json").exists()}
         shorter = "".join(table for table in tables if "## Runs shorter than" in table)
         for run, n in steps.items():
-            assert (f"| {run} | {n} |" in shorter) == (n < 200_000)
+            assert (f"| {run} | {n} |" in shorter) == (n < STEPS)
         (gym,) = [table for table in tables if "### Gymnasium's v4 tasks on MJX" in table]
         header = next(line for line in gym.splitlines() if line.startswith("| method |"))
         sac = next(line for line in gym.splitlines() if line.startswith("| SAC |"))
         envs, cells = (line.strip("| ").split(" | ")[1:] for line in (header, sac))
         for env, cell in zip(envs, cells, strict=True):
-            assert cell.startswith("not run") == (steps.get(f"gym-{env}-sac") != 200_000)
+            assert cell.startswith("not run") == (steps.get(f"gym-{env}-sac") != STEPS)
     if mode == "smoke":
         assert any("hopper-" in o.get("data", {}).get("text/plain", "") for o in outputs)
 
