@@ -47,20 +47,23 @@ def init(capacity: int, obs_size: int, action_size: int) -> Buffer:
                   position=jnp.zeros((), jnp.int32), size=jnp.zeros((), jnp.int32))
 
 
-def add(buffer: Buffer, transition: Transition, ended: jax.Array, valid: jax.Array) -> Buffer:
-    """Writes one unbatched transition; ``valid=False`` writes nothing.
+def add(buffer: Buffer, transition: Transition, ended: jax.Array, valid: jax.Array,
+        write: jax.Array | bool = True) -> Buffer:
+    """Writes one unbatched transition; ``valid=False`` writes nothing, and ``write=False``
+    leaves the buffer as it was (a member that did not step: no copy of the buffer is made).
 
     A dropped (non-finite) step still ended its episode, so the newest stored slot is marked
     ``ended`` instead: the first transition of the next episode must not become its successor.
     """
     chex.assert_rank(transition.reward, 0)
     slot = buffer.position
+    stored = valid & write
     data = jax.tree.map(lambda column, value: column.at[slot].set(
-        jnp.where(valid, value, column[slot])), buffer.data, transition)
+        jnp.where(stored, value, column[slot])), buffer.data, transition)
     newest = (slot - 1) % buffer.capacity
-    marks = buffer.ended.at[slot].set(jnp.where(valid, ended, buffer.ended[slot]))
-    marks = marks.at[newest].set(marks[newest] | (~valid & (buffer.size > 0)))
-    step = valid.astype(jnp.int32)
+    marks = buffer.ended.at[slot].set(jnp.where(stored, ended, buffer.ended[slot]))
+    marks = marks.at[newest].set(marks[newest] | (write & ~valid & (buffer.size > 0)))
+    step = stored.astype(jnp.int32)
     return Buffer(data=data, ended=marks, position=(slot + step) % buffer.capacity,
                   size=jnp.minimum(buffer.size + step, buffer.capacity))
 

@@ -9,7 +9,8 @@ and the policy delay is an inner scan of ``policy_delay`` critic steps followed 
 step. Under ``train.updates=per_episode`` (the authors' schedule) a member that ends an
 episode of L steps owes L updates and pays them before it steps its env again, while the
 other members go on: each iteration of the chunk's loop either steps a member's env or runs
-one of its updates, chosen per member, until every member has taken the chunk's env steps.
+one of its updates, chosen per member; the loop is long enough for any member to take the
+chunk's env steps, and a member that has taken them waits.
 Evaluation is a third program, run by the host after every learning chunk on the policy
 and the key the chunk ends with: kept apart, the programs (with the init program, a fourth)
 compile in background threads while earlier phases run (:mod:`ctjax.programs`), and the
@@ -108,14 +109,19 @@ def make_trainer(cfg: ProgramConfig, env: Env | None = None, eval_env: Env | Non
                           updates=jnp.zeros((), jnp.int32), owed=jnp.zeros((), jnp.int32),
                           eval_key=jnp.zeros_like(run_key))
 
-    def interact(state: TrainState, action: jax.Array, key: jax.Array):
+    def interact(state: TrainState, action: jax.Array, key: jax.Array,
+                 stepping: jax.Array | bool = True):
+        """One env step and its transition stored; where ``stepping`` is False (a member
+        paying owed updates) the env, the buffer and the step count stay as they were."""
         env_state, out = env.step(state.env, action, key)
         transition = Transition(obs=state.env.obs, action=action, reward=out.reward,
                                 next_obs=out.next_obs,
                                 terminated=out.terminated.astype(jnp.float32))
-        buffer = replay.add(state.buffer, transition, out.ended, out.finite)
-        state = state.replace(env=env_state, buffer=buffer, step=state.step + 1)
-        return state, _episode_metrics(out)
+        buffer = replay.add(state.buffer, transition, out.ended, out.finite, stepping)
+        state = state.replace(env=_where(stepping, env_state, state.env), buffer=buffer,
+                              step=state.step + jnp.asarray(stepping, jnp.int32))
+        episode = _episode_metrics(out)
+        return state, {k: jnp.where(stepping, v, 0) for k, v in episode.items()}
 
     def warmup_step(state: TrainState, _):
         key, action_key, reset_key = jax.random.split(state.key, 3)
@@ -184,39 +190,49 @@ def make_trainer(cfg: ProgramConfig, env: Env | None = None, eval_env: Env | Non
     def learn_per_episode(state: TrainState, params: MemberParams, length: int):
         """Until the member has taken ``length`` more env steps: an update while it owes any,
         else an env step; an episode of L steps that ends adds L owed updates. Updates still
-        owed when the chunk's steps are taken carry over to the next chunk."""
+        owed when the chunk's steps are taken carry over to the next chunk.
+
+        What a member owes at the start and the steps of its episode then under way add up
+        to at most one episode, so ``2 * length + episode_length`` iterations always suffice:
+        the loop is a scan of that many, in which a member that has taken its steps does
+        nothing. (A while loop that members leave at different iterations would, under vmap,
+        select the whole state, replay buffer included, at every iteration.)"""
         target = state.step + length
         _, like, actor_like, _ = jax.eval_shape(partial(update, params), state, state.key)
         zeros = lambda tree: jax.tree.map(lambda x: jnp.zeros(x.shape, x.dtype), tree)
         started = state.updates
 
-        def body(carry):
+        def body(carry, _):
             state, sums, actor_sums, counts = carry
+            active = state.step < target
+            paying = active & (state.owed > 0)
+            stepping = active & ~paying
             key, action_key, reset_key, update_key = jax.random.split(state.key, 4)
-            state = state.replace(key=key)
             action = agent.explore(state.agent, state.env.obs, action_key)
-            stepped, episode = interact(state, action, reset_key)
-            ended = episode["episodes"] > 0
-            stepped = stepped.replace(owed=jnp.where(ended, state.env.t + 1, 0))
-            updated, metrics, actor_metrics, due = update(params, state, update_key)
-            updated = updated.replace(owed=state.owed - 1)
-            paying = state.owed > 0
-            state = jax.tree.map(lambda u, s: jnp.where(paying, u, s), updated, stepped)
+            stepped, episode = interact(state, action, reset_key, stepping)
+            # A paying member's buffer and env are unchanged in ``stepped``.
+            updated, metrics, actor_metrics, due = update(params, stepped, update_key)
+            owed = jnp.where(episode["episodes"] > 0, state.env.t + 1, state.owed)
+            state = stepped.replace(
+                agent=_where(paying, updated.agent, state.agent),
+                mixing=_where(paying, updated.mixing, state.mixing),
+                updates=jnp.where(paying, updated.updates, state.updates),
+                owed=jnp.where(paying, state.owed - 1, owed),
+                key=jnp.where(active, key, state.key))
             add = lambda mask: lambda total, x: total + jnp.where(mask, x, 0)
             sums = jax.tree.map(add(paying), sums, metrics)
             actor_sums = jax.tree.map(add(paying & due), actor_sums, actor_metrics)
             counts = {"updates": counts["updates"] + paying,
                       "actor_updates": counts["actor_updates"] + (paying & due),
-                      "episodes": counts["episodes"] + jnp.where(paying, 0, episode["episodes"]),
-                      "return_sum": counts["return_sum"]
-                      + jnp.where(paying, 0.0, episode["return_sum"])}
-            return state, sums, actor_sums, counts
+                      "episodes": counts["episodes"] + episode["episodes"],
+                      "return_sum": counts["return_sum"] + episode["return_sum"]}
+            return (state, sums, actor_sums, counts), None
 
         counts = {"updates": jnp.zeros((), jnp.int32), "actor_updates": jnp.zeros((), jnp.int32),
                   "episodes": jnp.zeros((), jnp.int32), "return_sum": jnp.zeros(())}
-        state, sums, actor_sums, counts = jax.lax.while_loop(
-            lambda carry: carry[0].step < target, body,
-            (state, zeros(like), zeros(actor_like), counts))
+        (state, sums, actor_sums, counts), _ = jax.lax.scan(
+            body, (state, zeros(like), zeros(actor_like), counts),
+            length=2 * length + env.episode_length)
         mean = lambda total, n: jax.tree.map(
             lambda x: jnp.where(n > 0, x / jnp.maximum(n, 1), jnp.nan), total)
         summary = {**mean(sums, counts["updates"]), **mean(actor_sums, counts["actor_updates"]),
@@ -242,6 +258,11 @@ def make_trainer(cfg: ProgramConfig, env: Env | None = None, eval_env: Env | Non
 def diverged(state: TrainState) -> jax.Array:
     """Whether any parameter of the agent or the discriminator is non-finite (one member)."""
     return ~all_finite(state.agent, state.mixing)
+
+
+def _where(mask: jax.Array | bool, new: Any, old: Any) -> Any:
+    """``new`` where ``mask``, else ``old``, leaf by leaf."""
+    return jax.tree.map(lambda n, o: jnp.where(mask, n, o), new, old)
 
 
 def _episode_metrics(out: StepOutput) -> dict:

@@ -67,6 +67,15 @@ def test_dropped_step_writes_nothing_and_ends_the_previous_episode():
     np.testing.assert_array_equal(np.asarray(dropped.ended[:3]), [False, False, True])
 
 
+@pytest.mark.parametrize("valid", [True, False])
+def test_a_member_that_does_not_step_leaves_the_buffer_as_it_was(valid):
+    buffer = _filled(capacity=8, count=3)
+    kept = replay.add(buffer, _transition(99), jnp.array(True), jnp.array(valid),
+                      jnp.array(False))
+    for before, after in zip(jax.tree.leaves(buffer), jax.tree.leaves(kept)):
+        np.testing.assert_array_equal(np.asarray(after), np.asarray(before))
+
+
 def test_random_pairs_draw_the_second_from_the_whole_buffer():
     buffer = _filled(capacity=8, count=5)
     first, second, _ = replay.sample_pairs(buffer, jax.random.PRNGKey(4), 4000, True)

@@ -88,11 +88,12 @@ def estimated_s(env: str, impl: str, members: int, steps: int,
     """The learning time a program of ``members`` is expected to take for ``steps`` under
     ``impl`` (jax or warp): :data:`STEP_MS` interpolated linearly in the members; a pair not
     timed counts as the slowest. Under ``updates="per_episode"`` each loop iteration steps the
-    env or pays one update, so ``steps`` env steps take about twice as many iterations, each
-    costing what a step of the per-step schedule does (both branches are computed)."""
+    env or pays one update, and a chunk of ``eval.every`` (5,000) env steps is a scan of
+    2 x 5,000 + one episode (1,000) iterations, each costing what a step of the per-step
+    schedule does (both are computed)."""
     at_20, at_90 = STEP_MS.get((env, impl), max(STEP_MS.values(), key=lambda ms: ms[0]))
     at_90 = at_20 if at_90 is None else at_90
-    iterations = 2 * steps if updates == "per_episode" else steps
+    iterations = 2.2 * steps if updates == "per_episode" else steps
     return iterations * (at_20 + (at_90 - at_20) * (members - 20) / 70) / 1000
 
 
