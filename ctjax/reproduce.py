@@ -8,6 +8,7 @@ r"""Runs, resumes and reports the paper's study.
     python -m ctjax.reproduce table1 out=runs/paper workers=8          # 8 programs per GPU
     python -m ctjax.reproduce table1 out=runs/paper envs=hopper,ant learners=sac protocol=authors
     python -m ctjax.reproduce report runs/paper                        # no GPU needed
+    python -m ctjax.reproduce compare experiments/results/paper runs/paper  # two studies
 
 ``table1`` writes ``manifest.json`` in ``out`` and runs the study's runs
 (:mod:`ctjax.study.runner`), ``workers`` per GPU at once under CUDA MPS (default: as many as
@@ -22,6 +23,11 @@ can carry the study forward; call again to continue.
 
 ``report DIR [to=DIR]`` writes the tables of :mod:`ctjax.study.report` and the figures of
 :mod:`ctjax.study.figures`, from the runs' logs alone, into ``DIR/report``.
+
+``compare FIRST SECOND [to=FILE]`` sets two studies of the same runs side by side
+(:mod:`ctjax.study.compare`): whether each run's logs match bit for bit, to rounding or not at
+all, and each run's c.t. effect and verdict in both, with the change between them; it prints
+the table, or writes it to ``FILE``.
 """
 
 from __future__ import annotations
@@ -144,6 +150,29 @@ def report(argv: list[str]) -> int:
     return 0
 
 
+def compare(argv: list[str]) -> int:
+    from ctjax.study import compare as comparison
+
+    directories = [Path(a) for a in argv if not a.startswith("to=")]
+    to = next((Path(a.partition("=")[2]) for a in argv if a.startswith("to=")), None)
+    if len(directories) != 2:
+        raise ConfigError("usage: python -m ctjax.reproduce compare FIRST SECOND [to=FILE]")
+    for directory in directories:
+        if not directory.is_dir():
+            raise ConfigError(f"compare: {str(directory)!r} is not a directory; allowed: a "
+                              "study's out directory")
+    try:
+        text = comparison.markdown(*directories)
+    except ValueError as error:
+        raise ConfigError(str(error)) from None
+    if to is None:
+        print(text, end="")
+    else:
+        to.write_text(text)
+        print(f"ctjax: comparison written to {to.absolute()}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if any(arg in ("-h", "--help", "help") for arg in argv):
@@ -154,8 +183,10 @@ def main(argv: list[str] | None = None) -> int:
             return table1(argv[1:])
         if argv[:1] == ["report"] and len(argv) >= 2:
             return report(argv[1:])
+        if argv[:1] == ["compare"]:
+            return compare(argv[1:])
         raise ConfigError("usage: python -m ctjax.reproduce table1 out=DIR [key=value ...] | "
-                          "report DIR")
+                          "report DIR | compare FIRST SECOND")
     except ConfigError as error:
         print(f"ctjax: error: {error}", file=sys.stderr)
         return 2

@@ -122,10 +122,11 @@ class Effect:
 
     @property
     def cell(self) -> str:
-        return _difference_cell(self.difference, self.low, self.high)
+        return difference_cell(self.difference, self.low, self.high)
 
 
-def _difference_cell(difference: float, low: float, high: float) -> str:
+def difference_cell(difference: float, low: float, high: float) -> str:
+    """A difference with its CI: ``+42 [-721, +788]``."""
     return f"{difference:+.0f} [{low:+.0f}, {high:+.0f}]"
 
 
@@ -133,9 +134,9 @@ def _effect_cells(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray
                   ) -> tuple[str, str, str]:
     """The cells of the effects ``a - b`` and ``c - d`` (differences of means) and of the
     first minus the second, each with its 95% CI."""
-    return (_difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b)),
-            _difference_cell(c.mean() - d.mean(), *mean_difference_ci(c, d)),
-            _difference_cell((a.mean() - b.mean()) - (c.mean() - d.mean()),
+    return (difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b)),
+            difference_cell(c.mean() - d.mean(), *mean_difference_ci(c, d)),
+            difference_cell((a.mean() - b.mean()) - (c.mean() - d.mean()),
                              *difference_of_effects_ci(a, b, c, d)))
 
 
@@ -222,7 +223,7 @@ def during_learning(runs: dict[str, RunLogs], family: str = "") -> str:
                     cells.append("not evaluated")
                     continue
                 a, b = treated[step], base[step]
-                cells.append(_difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b)))
+                cells.append(difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b)))
             out.append(f"| {env} | {NAMES[learner]} | " + " | ".join(cells) + " |")
     note = ("Each cell compares the seeds' returns at that step alone, so the CIs are wider "
             "than the final score's and are not corrected for looking at several steps.")
@@ -341,7 +342,7 @@ def shorter_runs(shorter: dict[str, RunLogs], runs: dict[str, RunLogs]) -> str:
         env, learner = name.removeprefix(study.prefix(name)).rsplit("-", 1)
         step, treated, base = logs.config["steps"], study.MAIN[learner], study.BASE[learner]
         a, b = logs.evals[treated][step], logs.evals[base][step]
-        own = _difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b))
+        own = difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b))
         other = runs.get(f"{env}-{learner}")
         if other is None or step not in other.evals[treated]:
             out.append(f"| {name} | {step} | {own} | not run | |")

@@ -1,0 +1,113 @@
+"""Two studies of the same runs side by side: do their logs agree, and do the c.t. effect and
+its verdict hold?
+
+``python -m ctjax.reproduce compare FIRST SECOND`` takes every run that finished in both. A
+run's logs (``eval.csv``, ``train.csv``) match *bit for bit* when their bytes are the same, *to
+rounding* when every number agrees within a relative :data:`RELATIVE` (the same arithmetic in
+another order), and *not at all* otherwise; the largest difference of an evaluation return is
+given beside. Per run it sets the c.t. effect of each study, with its verdict, beside the
+change between them with a 95% bootstrap CI: under MuJoCo Warp, whose runs are not bitwise
+repeatable, the same program should keep its verdict within noise.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ctjax.study import plan as study
+from ctjax.study import report
+
+RELATIVE = 1e-4
+LOGS = ("eval.csv", "train.csv")
+
+
+@dataclass(frozen=True)
+class Agreement:
+    how: str  # "bit for bit", "to rounding" or "not at all"
+    largest_return_difference: float  # nan where the evaluations do not line up row by row
+
+
+def _rows(path: Path) -> list[list[str]]:
+    with path.open(newline="") as file:
+        return list(csv.reader(file))
+
+
+def _numbers(rows: list[list[str]]) -> tuple[np.ndarray, list[list[str]]]:
+    """The cells that read as numbers (empty ones as nan), and the others, of equal-length
+    rows."""
+    numbers, words = [], []
+    for row in rows:
+        values, text = [], []
+        for cell in row:
+            try:
+                values.append(float(cell) if cell else np.nan)
+            except ValueError:
+                values.append(np.nan)
+                text.append(cell)
+        numbers.append(values)
+        words.append(text)
+    return np.array(numbers, dtype=float), words
+
+
+def _close(one: list[list[str]], two: list[list[str]]) -> bool:
+    if len(one) != len(two) or any(len(a) != len(b) for a, b in zip(one, two)):
+        return False
+    (x, x_words), (y, y_words) = _numbers(one), _numbers(two)
+    return x_words == y_words and bool(np.allclose(x, y, rtol=RELATIVE, atol=0, equal_nan=True))
+
+
+def _return_difference(one: list[list[str]], two: list[list[str]]) -> float:
+    """The largest difference of ``return_mean`` between rows of the same step and member."""
+    def returns(rows):
+        column = rows[0].index("return_mean")
+        return {(row[0], row[1]): float(row[column]) for row in rows[1:]}
+
+    a, b = returns(one), returns(two)
+    if a.keys() != b.keys():
+        return float("nan")
+    return max(abs(a[key] - b[key]) for key in a)
+
+
+def agreement(one: Path, two: Path) -> Agreement:
+    """How the logs of run directories ``one`` and ``two`` agree."""
+    if all((one / name).read_bytes() == (two / name).read_bytes() for name in LOGS):
+        return Agreement("bit for bit", 0.0)
+    rows = {name: (_rows(one / name), _rows(two / name)) for name in LOGS}
+    how = "to rounding" if all(_close(*pair) for pair in rows.values()) else "not at all"
+    return Agreement(how, _return_difference(*rows["eval.csv"]))
+
+
+def markdown(first: Path, second: Path) -> str:
+    """The comparison of the studies under ``first`` and ``second`` as Markdown. Raises
+    ``ValueError`` when no run finished in both."""
+    one, two = report.load_study(first), report.load_study(second)
+    common = [name for name in one if name in two]
+    if not common:
+        raise ValueError(f"compare: no run finished in both {str(first)!r} and "
+                         f"{str(second)!r}")
+    out = [f"# {first} against {second}", "",
+           "| run | logs | largest difference of a return | c.t. effect, first [95% CI] | "
+           "verdict | c.t. effect, second [95% CI] | verdict | second minus first [95% CI] |",
+           "|---|---|---|---|---|---|---|---|"]
+    for name in common:
+        env, learner = name.removeprefix(study.prefix(name)).rsplit("-", 1)
+        treated, base = study.MAIN[learner], study.BASE[learner]
+        effects = [report.effect(logs, env, learner, treated, base) for logs in (one[name],
+                                                                              two[name])]
+        samples = [logs.scores(v) for logs in (two[name], one[name]) for v in (treated, base)]
+        change = report.difference_cell(effects[1].difference - effects[0].difference,
+                                          *report.difference_of_effects_ci(*samples))
+        logs = agreement(first / name, second / name)
+        out.append(f"| {name} | {logs.how} | {logs.largest_return_difference:.4g} | "
+                   f"{effects[0].cell} | {effects[0].verdict} | {effects[1].cell} | "
+                   f"{effects[1].verdict} | {change} |")
+    alone = [f"only in {label}: {', '.join(sorted(set(runs) - set(common)))}"
+             for label, runs in (("first", one), ("second", two)) if set(runs) - set(common)]
+    note = (f"Logs match *to rounding* where every number of `eval.csv` and `train.csv` agrees "
+            f"within a relative {RELATIVE:g}. The change's CI resamples the four groups of "
+            "seeds apart." + "".join(f" Finished {text}." for text in alone))
+    return "\n".join(out + ["", note]) + "\n"
