@@ -152,7 +152,7 @@ def test_the_longest_program_starts_first():
     assert ordered.index("hopper-sac") < ordered.index("hopper-td3")  # 90 members against 20
 
 
-def test_the_authors_schedule_counts_twice_the_loop_iterations():
+def test_the_authors_schedule_counts_its_longer_loop():
     planned = [*study.runs(("hopper",), ("td3",), seeds=10),
                *study.runs(("hopper",), ("sac",), seeds=10, protocol="authors-")]
     programs = [parse([*run.argv, "out=unused"]).program for run in planned]
