@@ -183,7 +183,7 @@ def make_trainer(cfg: ProgramConfig, env: Env | None = None, eval_env: Env | Non
         state, batch, metrics = train_critic(params, state, sample_key, mix_key, critic_key)
         actor_moved, actor_metrics = agent.update_actor(state.agent, batch, actor_key)
         due = (state.updates + 1) % agent.policy_delay == 0
-        agent_state = jax.tree.map(lambda a, c: jnp.where(due, a, c), actor_moved, state.agent)
+        agent_state = _where(due, actor_moved, state.agent)
         return (state.replace(agent=agent_state, updates=state.updates + 1), metrics,
                 actor_metrics, due)
 
