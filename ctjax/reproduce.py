@@ -26,8 +26,9 @@ can carry the study forward; call again to continue.
 
 ``compare FIRST SECOND [to=FILE]`` sets two studies of the same runs side by side
 (:mod:`ctjax.study.compare`): whether each run's logs match bit for bit, to rounding or not at
-all, and each run's c.t. effect and verdict in both, with the change between them; it prints
-the table, or writes it to ``FILE``.
+all (up to the last step both logged, where one stopped short), and each finished run's c.t.
+effect and verdict in both, with the change between them; it prints the tables, or writes them
+to ``FILE``.
 """
 
 from __future__ import annotations

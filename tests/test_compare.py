@@ -14,21 +14,34 @@ RESULTS = Path(__file__).resolve().parents[1] / "experiments" / "results" / "pap
 RUN = "gym-walker-td3"  # 20 members: TD3 and TD3+c.t., 10 seeds
 
 
-def _study(root: Path, shift=None, scale: float = 1.0) -> Path:
-    """A study holding a copy of :data:`RUN`, each evaluation return times ``scale`` plus
-    ``shift(row)``."""
-    shutil.copytree(RESULTS / RUN, root / RUN)
-    path = root / RUN / "eval.csv"
+def _rewrite(path: Path, change) -> None:
+    """``path``'s CSV rows through ``change(rows) -> rows``."""
     with path.open(newline="") as file:
         rows = list(csv.DictReader(file))
+    fields = list(rows[0])
+    with path.open("w", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows(change(rows))
+
+
+def _study(root: Path, shift=None, scale: float = 1.0, stopped_at: int | None = None) -> Path:
+    """A study holding a copy of :data:`RUN`, each evaluation return times ``scale`` plus
+    ``shift(row)``, and with ``stopped_at`` its logs cut after that step, as a time limit
+    leaves them."""
+    shutil.copytree(RESULTS / RUN, root / RUN)
     if shift or scale != 1.0:
-        for row in rows:
-            added = shift(row) if shift else 0.0
-            row["return_mean"] = f"{float(row['return_mean']) * scale + added:.6f}"
-        with path.open("w", newline="") as file:
-            writer = csv.DictWriter(file, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
+        def changed(rows):
+            for row in rows:
+                added = shift(row) if shift else 0.0
+                if added or scale != 1.0:  # the other rows keep their text
+                    row["return_mean"] = f"{float(row['return_mean']) * scale + added:.6f}"
+            return rows
+        _rewrite(root / RUN / "eval.csv", changed)
+    if stopped_at is not None:
+        for log in ("eval.csv", "train.csv"):
+            _rewrite(root / RUN / log,
+                     lambda rows: [row for row in rows if int(row["step"]) <= stopped_at])
     return root
 
 
@@ -62,6 +75,20 @@ def test_a_changed_seed_matches_not_at_all_and_moves_the_effect_by_its_share(tmp
     assert row[7].startswith("+200 [")
 
 
+def test_a_run_cut_short_is_compared_up_to_the_last_step_both_logged(tmp_path):
+    """The full run's returns after 100k differ; the cut run's logs end at 100k: the rows both
+    have still match bit for bit, and a change at 100k itself is found."""
+    late = lambda row: 500.0 if int(row["step"]) > 100_000 else 0.0
+    text = compare.markdown(_study(tmp_path / "a", shift=late),
+                            _study(tmp_path / "b", stopped_at=100_000))
+    assert "compared up to the last step" in text and "c.t. effect, first" not in text
+    assert _row(text)[1:] == ["100000", "bit for bit", "0"]
+    at_cut = lambda row: 7.0 if int(row["step"]) == 100_000 and row["seed"] == "3" else 0.0
+    text = compare.markdown(_study(tmp_path / "c", shift=at_cut),
+                            _study(tmp_path / "d", stopped_at=100_000))
+    assert _row(text)[2:] == ["not at all", "7"]
+
+
 def test_the_command_prints_the_table_or_writes_it(tmp_path, capsys):
     one, two = _study(tmp_path / "a"), _study(tmp_path / "b")
     assert reproduce.main(["compare", str(one), str(two)]) == 0
@@ -72,7 +99,7 @@ def test_the_command_prints_the_table_or_writes_it(tmp_path, capsys):
 
 @pytest.mark.parametrize("second, message", [
     ("missing", "'{root}/missing' is not a directory"),
-    ("empty", "no run finished in both"),
+    ("empty", "no run has logs in both"),
 ])
 def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, second, message):
     (tmp_path / "empty").mkdir()

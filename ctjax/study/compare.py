@@ -1,13 +1,15 @@
 """Two studies of the same runs side by side: do their logs agree, and do the c.t. effect and
 its verdict hold?
 
-``python -m ctjax.reproduce compare FIRST SECOND`` takes every run that finished in both. A
-run's logs (``eval.csv``, ``train.csv``) match *bit for bit* when their bytes are the same, *to
-rounding* when every number agrees within a relative :data:`RELATIVE` (the same arithmetic in
-another order), and *not at all* otherwise; the largest difference of an evaluation return is
-given beside. Per run it sets the c.t. effect of each study, with its verdict, beside the
-change between them with a 95% bootstrap CI: under MuJoCo Warp, whose runs are not bitwise
-repeatable, the same program should keep its verdict within noise.
+``python -m ctjax.reproduce compare FIRST SECOND`` takes every run that has logs in both. A
+run's logs (``eval.csv``, ``train.csv``) match *bit for bit* when their cells are the same text,
+*to rounding* when every number agrees within a relative :data:`RELATIVE` (the same arithmetic
+in another order), and *not at all* otherwise; the largest difference of an evaluation return
+is given beside. For a run that finished in both it sets the c.t. effect of each study, with its
+verdict, beside the change between them with a 95% bootstrap CI: under MuJoCo Warp, whose runs
+are not bitwise repeatable, the same program should keep its verdict within noise. A run that
+one study stopped short (a time limit) is compared up to the last step that both logged, so a
+study cut off by its GPU window still says whether it repeats the other.
 """
 
 from __future__ import annotations
@@ -60,6 +62,17 @@ def _close(one: list[list[str]], two: list[list[str]]) -> bool:
     return x_words == y_words and bool(np.allclose(x, y, rtol=RELATIVE, atol=0, equal_nan=True))
 
 
+def _up_to(rows: list[list[str]], step: int) -> list[list[str]]:
+    """The header and the rows of ``step`` or earlier (the first column is the step)."""
+    return rows[:1] + [row for row in rows[1:] if int(row[0]) <= step]
+
+
+def last_step(run_dir: Path) -> int:
+    """The last step of ``run_dir``'s ``train.csv``, 0 when it has no rows."""
+    rows = _rows(run_dir / "train.csv")
+    return max((int(row[0]) for row in rows[1:]), default=0)
+
+
 def _return_difference(one: list[list[str]], two: list[list[str]]) -> float:
     """The largest difference of ``return_mean`` between rows of the same step and member."""
     def returns(rows):
@@ -72,28 +85,30 @@ def _return_difference(one: list[list[str]], two: list[list[str]]) -> float:
     return max(abs(a[key] - b[key]) for key in a)
 
 
-def agreement(one: Path, two: Path) -> Agreement:
-    """How the logs of run directories ``one`` and ``two`` agree."""
-    if all((one / name).read_bytes() == (two / name).read_bytes() for name in LOGS):
-        return Agreement("bit for bit", 0.0)
+def agreement(one: Path, two: Path, up_to: int | None = None) -> Agreement:
+    """How the logs of run directories ``one`` and ``two`` agree, in their rows of step
+    ``up_to`` or earlier (``None``: every row)."""
     rows = {name: (_rows(one / name), _rows(two / name)) for name in LOGS}
+    if up_to is not None:
+        rows = {name: (_up_to(a, up_to), _up_to(b, up_to)) for name, (a, b) in rows.items()}
+    if all(a == b for a, b in rows.values()):
+        return Agreement("bit for bit", 0.0)
     how = "to rounding" if all(_close(*pair) for pair in rows.values()) else "not at all"
     return Agreement(how, _return_difference(*rows["eval.csv"]))
 
 
-def markdown(first: Path, second: Path) -> str:
-    """The comparison of the studies under ``first`` and ``second`` as Markdown. Raises
-    ``ValueError`` when no run finished in both."""
-    one, two = report.load_study(first), report.load_study(second)
-    common = [name for name in one if name in two]
-    if not common:
-        raise ValueError(f"compare: no run finished in both {str(first)!r} and "
-                         f"{str(second)!r}")
-    out = [f"# {first} against {second}", "",
-           "| run | logs | largest difference of a return | c.t. effect, first [95% CI] | "
+def _logged(directory: Path) -> set[str]:
+    """The study's runs that have logs, finished or not."""
+    return {name for name in study.run_names() if all((directory / name / log).is_file()
+                                                     for log in (*LOGS, "config.json"))}
+
+
+def _finished_table(first: Path, second: Path, one: dict, two: dict,
+                    names: list[str]) -> list[str]:
+    out = ["| run | logs | largest difference of a return | c.t. effect, first [95% CI] | "
            "verdict | c.t. effect, second [95% CI] | verdict | second minus first [95% CI] |",
            "|---|---|---|---|---|---|---|---|"]
-    for name in common:
+    for name in names:
         env, learner = name.removeprefix(study.prefix(name)).rsplit("-", 1)
         treated, base = study.MAIN[learner], study.BASE[learner]
         effects = [report.effect(logs, env, learner, treated, base) for logs in (one[name],
@@ -105,9 +120,39 @@ def markdown(first: Path, second: Path) -> str:
         out.append(f"| {name} | {logs.how} | {logs.largest_return_difference:.4g} | "
                    f"{effects[0].cell} | {effects[0].verdict} | {effects[1].cell} | "
                    f"{effects[1].verdict} | {change} |")
-    alone = [f"only in {label}: {', '.join(sorted(set(runs) - set(common)))}"
-             for label, runs in (("first", one), ("second", two)) if set(runs) - set(common)]
+    return out
+
+
+def _unfinished_table(first: Path, second: Path, names: list[str]) -> list[str]:
+    out = ["Runs that have not finished in both, their logs compared up to the last step that "
+           "both logged:", "", "| run | up to step | logs | largest difference of a return |",
+           "|---|---|---|---|"]
+    for name in names:
+        step = min(last_step(first / name), last_step(second / name))
+        logs = agreement(first / name, second / name, up_to=step)
+        out.append(f"| {name} | {step} | {logs.how} | {logs.largest_return_difference:.4g} |")
+    return out
+
+
+def markdown(first: Path, second: Path) -> str:
+    """The comparison of the studies under ``first`` and ``second`` as Markdown. Raises
+    ``ValueError`` when no run has logs in both."""
+    one, two = report.load_study(first), report.load_study(second)
+    logged = _logged(first) & _logged(second)
+    finished = [name for name in one if name in two]
+    unfinished = [name for name in study.run_names() if name in logged and name not in finished]
+    if not logged:
+        raise ValueError(f"compare: no run has logs in both {str(first)!r} and "
+                         f"{str(second)!r}")
+    out = [f"# {first} against {second}", ""]
+    if finished:
+        out += _finished_table(first, second, one, two, finished)
+    if unfinished:
+        out += [""] * bool(finished) + _unfinished_table(first, second, unfinished)
+    alone = [f"only in {label}: {', '.join(sorted(set(runs) - logged))}"
+             for label, runs in (("first", _logged(first)), ("second", _logged(second)))
+             if set(runs) - logged]
     note = (f"Logs match *to rounding* where every number of `eval.csv` and `train.csv` agrees "
             f"within a relative {RELATIVE:g}. The change's CI resamples the four groups of "
-            "seeds apart." + "".join(f" Finished {text}." for text in alone))
+            "seeds apart." + "".join(f" Logged {text}." for text in alone))
     return "\n".join(out + ["", note]) + "\n"

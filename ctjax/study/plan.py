@@ -130,6 +130,13 @@ def runs(envs=ENVS, learners=LEARNERS, seeds: int = 10, extra: tuple[str, ...] =
     return out
 
 
+def run_names() -> list[str]:
+    """Every name a study's run can have, in the report's order: by protocol, then family,
+    then env and learner (``hopper-sac``, ``gym-hopper-sac``, ``authors-hopper-sac``)."""
+    return [f"{protocol}{family}{env}-{learner}" for protocol in PROTOCOLS
+            for family in FAMILIES for env in ENVS for learner in LEARNERS]
+
+
 def prefix(name: str) -> str:
     """The protocol and family prefix of a run's name: ``authors-gym-`` for
     ``authors-gym-hopper-sac``, ``""`` for ``hopper-sac``."""

@@ -14,7 +14,6 @@ figures of :mod:`ctjax.study.figures`.
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -45,9 +44,8 @@ def load_study(directory: Path) -> dict[str, RunLogs]:
     """Every finished run of the study under ``directory``, by name (``hopper-sac``,
     ``gym-hopper-sac``, ``authors-hopper-sac``)."""
     found = {}
-    for protocol, family, env, learner in itertools.product(study.PROTOCOLS, study.FAMILIES,
-                                                            study.ENVS, study.LEARNERS):
-        run_dir = directory / f"{protocol}{family}{env}-{learner}"
+    for name in study.run_names():
+        run_dir = directory / name
         if (run_dir / "eval.csv").is_file() and (run_dir / "config.json").is_file():
             logs = load_run(run_dir)
             if logs.finished:
