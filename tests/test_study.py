@@ -293,6 +293,29 @@ def test_a_run_shorter_than_the_protocol_is_kept_out_of_table1_and_compared_at_i
                 for v in ("td3", "td3_ct")}
         effects.append(mean["td3_ct"] - mean["td3"])
     cells = row.split(" | ")
-    assert cells[1] == "100000"
-    assert [float(cell.split(" [")[0]) for cell in cells[2:5]] == pytest.approx(
+    assert cells[1] == "100000" and cells[3] == "hopper-td3"
+    assert [float(cells[i].split(" [")[0]) for i in (2, 4, 5)] == pytest.approx(
         [effects[0], effects[1], effects[0] - effects[1]], abs=0.5)
+
+
+def test_a_shorter_run_under_the_authors_protocol_is_set_against_its_family_under_ctjax_s(
+        tmp_path):
+    """A copy of gym-hopper-td3 cut at 100k, named as if it ran under the authors' protocol:
+    set against gym-hopper-td3 (one factor apart), not Brax's hopper-td3, so the change is 0."""
+    study_dir = tmp_path / "study"
+    for run in ("hopper-td3", "gym-hopper-td3"):
+        shutil.copytree(RESULTS / run, study_dir / run)
+    _cut(RESULTS / "gym-hopper-td3", study_dir / "authors-gym-hopper-td3", 100_000)
+    text = report.markdown(report.load_study(study_dir))
+    shorter = text.split("## Runs shorter than the protocol's 200k steps\n")[1]
+    (row,) = [line for line in shorter.splitlines() if line.startswith("| authors-gym-hopper")]
+    cells = row.split(" | ")
+    assert cells[3] == "gym-hopper-td3" and cells[2] == cells[4]
+    assert cells[5].startswith("+0 [")
+
+
+@pytest.mark.parametrize("name, against", [
+    ("authors-gym-ant-sac", "gym-ant-sac"), ("authors-hopper-sac", "hopper-sac"),
+    ("gym-ant-sac", "ant-sac"), ("hopper-td3", None)])
+def test_a_run_s_counterpart_differs_from_it_in_one_factor(name, against):
+    assert study.counterpart(name) == against

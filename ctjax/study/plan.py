@@ -144,6 +144,18 @@ def prefix(name: str) -> str:
     return body[: len(body) - len(body.rsplit("-", 1)[-1])]
 
 
+def counterpart(name: str) -> str | None:
+    """The run that differs from run ``name`` in one factor, which a run shorter than the
+    protocol is compared with: under the authors' protocol, the same family's run under ctjax's
+    (``authors-gym-hopper-sac``: ``gym-hopper-sac``); else Brax's family's
+    (``gym-hopper-sac``: ``hopper-sac``); ``None`` for a run of Brax's family under ctjax's
+    protocol, which differs from none so."""
+    protocol = next((p for p in PROTOCOLS if p and name.startswith(p)), "")
+    if protocol:
+        return name.removeprefix(protocol)
+    return name.removeprefix(prefix(name)) if prefix(name) else None
+
+
 def with_prefix(runs: dict, wanted: str) -> dict:
     """The runs (by name) whose names have the protocol and family prefix ``wanted`` ("":
     Brax's family under ctjax's protocol; :func:`prefix`)."""

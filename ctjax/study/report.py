@@ -331,25 +331,28 @@ def protocol_factor(runs: dict[str, RunLogs], protocol: str) -> str:
 
 def shorter_runs(shorter: dict[str, RunLogs], runs: dict[str, RunLogs]) -> str:
     """Runs that stopped short of the protocol's :data:`study.STEPS` (a program that one GPU
-    window does not hold), never in Table I: the c.t. effect at a run's last step beside the
-    same env and learner of the first task family, ctjax's protocol, at that step."""
+    window does not hold), never in Table I: the c.t. effect at a run's last step beside that
+    of its :func:`study.counterpart` at that step, the run that differs from it in one factor."""
     out = [f"## Runs shorter than the protocol's {study.STEPS // 1000}k steps", "",
-           "| run | steps | effect [95% CI] | effect on the first family at that step [95% CI] "
-           "| change [95% CI] |", "|---|---|---|---|---|"]
+           "| run | steps | effect [95% CI] | against | its effect at that step [95% CI] "
+           "| change [95% CI] |", "|---|---|---|---|---|---|"]
     for name, logs in shorter.items():
-        env, learner = name.removeprefix(study.prefix(name)).rsplit("-", 1)
+        learner = name.rsplit("-", 1)[1]
         step, treated, base = logs.config["steps"], study.MAIN[learner], study.BASE[learner]
         a, b = logs.evals[treated][step], logs.evals[base][step]
         own = difference_cell(a.mean() - b.mean(), *mean_difference_ci(a, b))
-        other = runs.get(f"{env}-{learner}")
+        against = study.counterpart(name)
+        other = runs.get(against) if against else None
         if other is None or step not in other.evals[treated]:
-            out.append(f"| {name} | {step} | {own} | not run | |")
+            out.append(f"| {name} | {step} | {own} | {against or ''} | "
+                       f"{'not run' if against else ''} | |")
             continue
         _, theirs, change = _effect_cells(a, b, other.evals[treated][step],
                                           other.evals[base][step])
-        out.append(f"| {name} | {step} | {own} | {theirs} | {change} |")
+        out.append(f"| {name} | {step} | {own} | {against} | {theirs} | {change} |")
     note = ("Each effect compares the seeds' returns at that one evaluation, not a final "
-            f"window's mean; the first family: {study.FAMILIES['']}.")
+            "window's mean. A run is set against the same family under ctjax's protocol where "
+            f"it ran under another, else against {study.FAMILIES['']} under the same protocol.")
     return "\n".join(out + ["", note]) + "\n"
 
 
