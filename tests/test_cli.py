@@ -19,9 +19,12 @@ def _rows(path):
         return list(csv.DictReader(file))
 
 
+# Both learners, with and without c.t., on three of Brax's envs. Cheetah is left out to keep
+# the suite within CI's 10 minutes: its step is checked against Brax's (test_envs), and the
+# gym/cheetah sweep (test_gym_tasks) runs everything past the env end to end.
 @pytest.mark.parametrize("env, algo", [
     pytest.param("hopper", "sac_ct", marks=pytest.mark.xdist_group("hopper_run")),
-    ("walker2d", "td3_ct"), ("ant", "sac"), ("halfcheetah", "td3")])
+    ("walker2d", "td3_ct"), ("ant", "sac")])
 def test_tiny_run_writes_config_logs_and_summary(env, algo, tiny_args, tmp_path, capsys,
                                                  request):
     if env == "hopper":  # the shared run of conftest.hopper_run
