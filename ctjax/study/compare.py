@@ -67,7 +67,7 @@ def _up_to(rows: list[list[str]], step: int) -> list[list[str]]:
     return rows[:1] + [row for row in rows[1:] if int(row[0]) <= step]
 
 
-def last_step(run_dir: Path) -> int:
+def _last_step(run_dir: Path) -> int:
     """The last step of ``run_dir``'s ``train.csv``, 0 when it has no rows."""
     rows = _rows(run_dir / "train.csv")
     return max((int(row[0]) for row in rows[1:]), default=0)
@@ -128,7 +128,7 @@ def _unfinished_table(first: Path, second: Path, names: list[str]) -> list[str]:
            "both logged:", "", "| run | up to step | logs | largest difference of a return |",
            "|---|---|---|---|"]
     for name in names:
-        step = min(last_step(first / name), last_step(second / name))
+        step = min(_last_step(first / name), _last_step(second / name))
         logs = agreement(first / name, second / name, up_to=step)
         out.append(f"| {name} | {step} | {logs.how} | {logs.largest_return_difference:.4g} |")
     return out
@@ -138,7 +138,8 @@ def markdown(first: Path, second: Path) -> str:
     """The comparison of the studies under ``first`` and ``second`` as Markdown. Raises
     ``ValueError`` when no run has logs in both."""
     one, two = report.load_study(first), report.load_study(second)
-    logged = _logged(first) & _logged(second)
+    in_first, in_second = _logged(first), _logged(second)
+    logged = in_first & in_second
     finished = [name for name in one if name in two]
     unfinished = [name for name in study.run_names() if name in logged and name not in finished]
     if not logged:
@@ -149,9 +150,8 @@ def markdown(first: Path, second: Path) -> str:
         out += _finished_table(first, second, one, two, finished)
     if unfinished:
         out += [""] * bool(finished) + _unfinished_table(first, second, unfinished)
-    alone = [f"only in {label}: {', '.join(sorted(set(runs) - logged))}"
-             for label, runs in (("first", _logged(first)), ("second", _logged(second)))
-             if set(runs) - logged]
+    alone = [f"only in {label}: {', '.join(sorted(runs - logged))}"
+             for label, runs in (("first", in_first), ("second", in_second)) if runs - logged]
     note = (f"Logs match *to rounding* where every number of `eval.csv` and `train.csv` agrees "
             f"within a relative {RELATIVE:g}. The change's CI resamples the four groups of "
             "seeds apart." + "".join(f" Logged {text}." for text in alone))
